@@ -1,0 +1,27 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+from lint_paths import LINT_PATHS
+import pytest
+
+ament_copyright_main = pytest.importorskip(
+    'ament_copyright.main',
+    reason='ament_copyright is not installed (it is not on PyPI)').main
+
+
+@pytest.mark.copyright
+@pytest.mark.linter
+def test_copyright():
+    rc = ament_copyright_main(argv=LINT_PATHS)
+    assert rc == 0, 'Found errors'
