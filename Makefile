@@ -17,7 +17,6 @@ venv: $(STAMP)
 
 $(STAMP): requirements.txt setup.py
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --upgrade pip
 	$(PY) -m pip install -r requirements.txt
 	# setup.cfg sends console scripts to $(VENV)/lib/mobman, as colcon does for
 	# ros2 run; this Makefile calls the modules with python -m instead.
