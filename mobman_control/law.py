@@ -1,0 +1,333 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The robust adaptive force/motion law of Section 3, for the Section 4 robot.
+
+Equation numbers refer to Li, Ge, Adams, Wijesoma (Automatica 2008);
+docs/theory.md states every deviation from the printed text. The law holds
+its states explicitly (eta, mu, vartheta, the force integral, c_hat, W_hat,
+omega_hat) and advances them by the measured control period in ``step``.
+No inertia parameter is used anywhere.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from . import kinematics as kin
+from .params import Config
+
+_EZ = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The desired motion and force: a circle of the axle centre, arm pose, lambda_d."""
+
+    radius: float = 2.0       # x_d = R cos(w t), y_d = R sin(w t)
+    rate: float = 1.0         # w (rad/s); theta_d = w t
+    theta1: float = 0.5 * math.pi
+    theta2: float = 0.5 * math.pi
+    force: float = 10.0       # lambda_d (N)
+
+    def zeta(self, t):
+        """zeta_d and u_d = (u_d1, u_d2) of the chained form on the circle."""
+        return (self.rate * t, self.radius, 0.0), (self.rate, 0.0)
+
+
+@dataclass
+class Telemetry:
+    """Signals of one step, for recording, diagnostics and tuning."""
+
+    e: np.ndarray = None          # zeta - zeta_d (base, 3) ; heading wrapped
+    e_arm: np.ndarray = None      # q_a1 - q_a1d (2)
+    eta: float = 0.0
+    force: float = 0.0            # lambda_h (N)
+    force_error: float = 0.0      # e_lambda (N)
+    w_hat: np.ndarray = None      # W_hat (2)
+    c_hat: np.ndarray = None      # c_hat (5)
+    omega_hat: float = 0.0
+    sigma_norm: float = 0.0
+    in_contact: bool = False
+    saturated: bool = False
+    tau_unsat: np.ndarray = None  # efforts before saturation (5)
+
+
+class ForceMotionLaw:
+    """Chained-form adaptive force/motion control, one call per control period."""
+
+    def __init__(self, config: Config, geometry: kin.Geometry, reference: Reference,
+                 dt: float):
+        self.geometry = geometry
+        self.reference = reference
+        self.dt = float(dt)
+        self.config = config
+        self.reset()
+
+    # -- state -----------------------------------------------------------------
+    def reset(self):
+        """Set every integrator and estimate to its initial value."""
+        cfg = self.config
+        self.eta = 0.0                          # (28)
+        self.mu = np.zeros(4)                   # mu_dot = u~1, (30)
+        self.vartheta = np.zeros(5)             # (29), base entries stay 0
+        self.force_integral = 0.0
+        self.c_hat = np.array(cfg.c_hat_initial, dtype=float)   # (43)
+        self.w_hat = np.full(2, cfg.surface_initial)             # W_hat = [a, a]
+        self.omega_hat = 0.0                    # (42)
+        self.t_prev = None
+        self.l_prev = None
+        self.jcal_prev = None
+        self.saturated = False
+        self.arm_saturated = False
+        self.telemetry = Telemetry()
+
+    def set_config(self, config: Config):
+        """Take new gains at the next step; states are kept."""
+        self.config = config
+
+    @property
+    def alpha_hat(self):
+        """The surface estimate as the paper's alpha (mean of W_hat)."""
+        return float(0.5 * (self.w_hat[0] + self.w_hat[1]))
+
+    # -- the law ---------------------------------------------------------------
+    def step(self, meas):
+        """Return the five efforts [tau_l, tau_r, tau_1, tau_2, tau_3] for meas."""
+        cfg, g, ref = self.config, self.geometry, self.reference
+        t, q, q_dot, force = meas.t, meas.q, meas.q_dot, meas.force
+        if self.t_prev is None:
+            h = self.dt
+        else:
+            h = min(max(t - self.t_prev, 0.0), 10.0 * self.dt)
+        self.t_prev = t
+
+        # Chained form (6)-(8) and the errors of (28).
+        zeta = kin.chained_coordinates(q)
+        u = kin.u_from_q_dot(q, q_dot)
+        zeta_d, (ud1, ud2) = ref.zeta(t)
+        e1 = kin.wrap_angle(zeta[0] - zeta_d[0])
+        e2 = zeta[1] - zeta_d[1]
+        e3 = zeta[2] - zeta_d[2]
+        z3 = zeta[2]
+        k0, k1, k2, k3 = cfg.k0, cfg.k1, cfg.k2, cfg.k3
+        s1, s2, s3 = e1, e2, e3 + k2 * e2 * ud1                       # s of (28)
+        a11 = k1 * s1 + s2 * z3 + k2 * ud1 * s3 * z3                   # A1 of (39)
+        a12 = s3
+        eta_dot = -k0 * self.eta - a11                                 # (28)
+        u1r = ud1 + self.eta                                           # u_bd^1 (28)
+        u2r = ud2 - s2 * ud1 - k3 * s3 - k2 * ud1 * ud1 * e3
+        if cfg.bound_references:
+            u1r, u2r = self._bound_base_reference(zeta[1], u1r, u2r)
+        qa1 = q[3:5]
+        qa1d = np.array([ref.theta1, ref.theta2])
+        k_a = np.array(cfg.k_a)
+        uad = -k_a * (qa1 - qa1d)                                      # u_ad^1 (28)
+        ud_1 = np.array([u1r, u2r, uad[0], uad[1]])
+        u_1 = u[:4]                                                    # u^1 (17)
+        u_tilde = u_1 - ud_1
+        k_u = np.array([0.0, 0.0, cfg.k_u1[0], cfg.k_u1[1]])           # K_u (30)
+        u_r = ud_1 - k_u * self.mu
+        r = u_tilde + k_u * self.mu                                    # (30)
+
+        # Reference rates, analytic from measured velocities (no acceleration).
+        e2_dot = z3 * u[0]
+        e3_dot = u[1] - ud2
+        s3_dot = e3_dot + k2 * ud1 * e2_dot
+        ud_1_dot = np.array([eta_dot, -e2_dot * ud1 - k3 * s3_dot - k2 * ud1 * ud1 * e3_dot,
+                             -k_a[0] * u[2], -k_a[1] * u[3]])
+        u_r_dot = ud_1_dot - k_u * u_tilde
+
+        # Estimated constraint: normal of the estimated surface, J2, L (16), (20).
+        chi = kin.tip_position(q, g)
+        j_zeta = kin.tip_jacobian_u(q, g)                              # J_zeta
+        grad = np.array([2.0 * self.w_hat[0] * chi[0], 2.0 * self.w_hat[1] * chi[1], 1.0])
+        grad_norm = math.sqrt(grad @ grad)
+        n_hat = grad / grad_norm                                       # rho_hat (S W + C v)
+        j2 = n_hat @ j_zeta                                            # J2 + dJ2 (1x5)
+        j2a2 = j2[4]
+        if abs(j2a2) < 1e-3:                                           # Assumption 2.2
+            j2a2 = math.copysign(1e-3, j2a2 if j2a2 != 0.0 else -1.0)
+        lmat = np.zeros((5, 4))
+        lmat[:4, :4] = np.eye(4)
+        lmat[4, :] = -j2[:4] / j2a2                                    # (16)
+        jcal = np.zeros(5)
+        jcal[4] = -1.0 / j2a2                                          # (19), NOTES 4
+        if self.l_prev is None:
+            l_dot = np.zeros((5, 4))
+            jcal_dot = np.zeros(5)
+        else:
+            l_dot = (lmat - self.l_prev) / h if h > 0.0 else np.zeros((5, 4))
+            jcal_dot = (jcal - self.jcal_prev) / h if h > 0.0 else np.zeros(5)
+        self.l_prev, self.jcal_prev = lmat, jcal
+
+        # Force: lambda_h, e_lambda, the filter (29).
+        lam = math.sqrt(float(force @ force))
+        e_lam = lam - ref.force
+        in_contact = lam > cfg.contact_threshold
+        k_th = np.array([0.0, 0.0, cfg.k_vartheta, cfg.k_vartheta, cfg.k_vartheta])
+        vartheta_dot = -k_th * self.vartheta - k_th * j2 * e_lam       # (29)
+
+        # Hybrid signals (31), (32), (35).
+        sigma = lmat @ r + self.vartheta                               # (31)
+        v_h = lmat @ u_r - self.vartheta                               # (32)
+        v_h_dot = l_dot @ u_r + lmat @ u_r_dot - vartheta_dot          # (35)
+        sig_norm = math.sqrt(float(sigma @ sigma))
+
+        # Regressor bounds Y_i and the robust adaptive term (38), (43).
+        q_dot_norm = math.sqrt(float(q_dot @ q_dot))
+        jcal_norm = abs(jcal[4])
+        jcal_dot_norm = abs(jcal_dot[4])
+        b1, b2 = cfg.b_delta
+        y1 = math.sqrt(float(v_h_dot @ v_h_dot)) + (b1 * jcal_dot_norm + b2 * jcal_norm) \
+            * q_dot_norm
+        # The b1 |J| |q_ddot| term needs a measured acceleration: left out when
+        # drop_measured_acceleration (default); the paper variant estimates it
+        # by differencing q_dot.
+        if not cfg.drop_measured_acceleration:
+            y1 += b1 * jcal_norm * self._q_ddot_norm(q_dot, h)
+        v_norm = math.sqrt(float(v_h @ v_h))
+        zeta_dot = np.array([u[0], z3 * u[0], u[1], u[2], u[3], u[4]])
+        y2 = v_norm + b1 * jcal_norm * q_dot_norm
+        y3 = math.sqrt(float(zeta_dot @ zeta_dot)) * y2
+        ys = np.array([y1, y2, y3, 1.0, 1.0])
+        decay = 1.0 / (1.0 + t) ** 2
+        rho = decay + (cfg.decay_floor if cfg.adaptive_projection else 0.0)
+        leak = decay + (cfg.leak_floor if cfg.adaptive_projection else 0.0)
+        beta = np.array(cfg.beta)
+        by = beta * ys
+        denom = by * sig_norm + rho
+        weights = self.c_hat * by * by / denom                       # per i, times sigma
+        robust = weights.sum() * sigma                               # (38), NOTES 2
+        c_growth = np.array(cfg.gamma) * by * by * sig_norm * sig_norm / denom
+        c_hat_dot = -leak * self.c_hat + c_growth                      # (43)
+
+        # Surface-error compensation tau_h (40) and omega_hat (42).
+        s_phi_norm = 2.0 * max(abs(chi[0]), abs(chi[1]))              # ||S_Phi||
+        j_zeta_norm = math.sqrt(float(np.sum(j_zeta * j_zeta)))       # Frobenius bound
+        e_f = n_hat * lam - force                                      # (27), NOTES 3
+        omega_hat_dot = 0.5 * sig_norm * j_zeta_norm * s_phi_norm ** 2  # (42)
+        tau_h = np.zeros(5)
+        if cfg.use_tau_h:
+            sat = np.clip(sigma / cfg.sat_width, -1.0, 1.0)          # Remark 4.2
+            gain = 0.5 * j_zeta_norm * (s_phi_norm ** 2 * self.omega_hat + 1.0
+                                        + float(e_f @ e_f))
+            d_j2 = (n_hat - _EZ) @ j_zeta                             # dJ2^: vs nominal plane
+            tau_h = gain * sat + (cfg.k_lambda + 1.0) * d_j2 * e_lam  # (40)
+
+        # Surface estimate: (41) or the force-direction estimator.
+        if cfg.surface_from_force:
+            w_hat_dot = self._surface_rate_from_force(chi, grad, grad_norm, n_hat, lam,
+                                                      e_f, in_contact)
+        else:
+            s_phi = np.array([[2.0 * chi[0], 0.0], [0.0, 2.0 * chi[1]], [0.0, 0.0]])
+            w_hat_dot = (lam / grad_norm) * (s_phi.T @ (j_zeta @ sigma))   # (41)
+
+        # The control (38) in the coordinates of u, then tau = B2^-1 (...).
+        a_vec = np.array([a11, a12, 0.0, 0.0, 0.0])                    # (39)
+        normal_cmd = -ref.force + cfg.k_lambda * e_lam
+        if cfg.force_integral:
+            normal_cmd += cfg.k_force_integral * self.force_integral
+        f_u = -robust - np.array(cfg.k_sigma) * sigma - a_vec + j2 * normal_cmd - tau_h
+        tau = kin.input_matrix_inverse(q, g) @ f_u
+        tau_unsat = tau.copy()
+        if cfg.saturate_efforts:
+            tau, wheel_sat, arm_sat = self._saturate(tau)
+        else:
+            wheel_sat = arm_sat = False
+        saturated = wheel_sat or arm_sat
+
+        # Advance the states (explicit Euler over the measured period).
+        aw = cfg.saturate_efforts          # anti-windup switch
+        self.eta += h * eta_dot
+        if cfg.bound_references:
+            self.eta = min(max(self.eta, -cfg.eta_max), cfg.eta_max)
+        if not (aw and arm_sat):
+            self.mu += h * u_tilde
+        self.vartheta += h * vartheta_dot
+        if cfg.force_integral and in_contact and not (aw and abs(tau_unsat[4]) >
+                                                      cfg.effort_limits[4]):
+            self.force_integral += h * e_lam
+        if aw and saturated:
+            c_hat_dot = np.minimum(c_hat_dot, -leak * self.c_hat)
+        self.c_hat += h * c_hat_dot
+        self.w_hat += h * w_hat_dot
+        self.omega_hat += h * omega_hat_dot
+        if cfg.adaptive_projection:
+            np.clip(self.c_hat, 0.0, cfg.c_hat_max, out=self.c_hat)
+            lo, hi = cfg.surface_bounds
+            np.clip(self.w_hat, lo, hi, out=self.w_hat)
+            self.omega_hat = min(self.omega_hat, cfg.omega_hat_max)
+
+        tel = self.telemetry
+        tel.e = np.array([e1, e2, e3])
+        tel.e_arm = qa1 - qa1d
+        tel.eta = self.eta
+        tel.force = lam
+        tel.force_error = e_lam
+        tel.w_hat = self.w_hat.copy()
+        tel.c_hat = self.c_hat.copy()
+        tel.omega_hat = self.omega_hat
+        tel.sigma_norm = sig_norm
+        tel.in_contact = in_contact
+        tel.saturated = saturated
+        tel.tau_unsat = tau_unsat
+        return tau
+
+    # -- pieces ----------------------------------------------------------------
+    def _bound_base_reference(self, zeta2, u1r, u2r):
+        """Bound the forward speed and lateral acceleration of the base reference."""
+        cfg = self.config
+        v = zeta2 * u1r + u2r
+        v = min(max(v, -cfg.speed_max), cfg.speed_max)
+        w_max = cfg.lateral_accel_max / max(abs(v), 1e-6)
+        w = min(max(u1r, -w_max), w_max)
+        return w, v - zeta2 * w
+
+    def _surface_rate_from_force(self, chi, grad, grad_norm, n_hat, lam, e_f, in_contact):
+        """Normalised gradient step on 0.5 |n_hat(W_hat) lambda - F|^2 while in contact."""
+        if not in_contact:
+            return np.zeros(2)
+        # d n_hat / d W_hat = (I - n n^T) S_Phi / |grad|, S_Phi columns 2 chi_x e_x, 2 chi_y e_y
+        proj = np.eye(3) - np.outer(n_hat, n_hat)
+        s_cols = np.array([[2.0 * chi[0], 0.0], [0.0, 2.0 * chi[1]], [0.0, 0.0]])
+        jac = lam * (proj @ s_cols) / grad_norm                        # d e_f / d W_hat
+        grad_j = jac.T @ e_f
+        scale = float(np.sum(jac * jac)) + 1e-9
+        return -self.config.surface_gain * grad_j / scale
+
+    def _saturate(self, tau):
+        """Clip efforts; the two wheels are scaled together to keep their ratio."""
+        lim = self.config.effort_limits
+        out = tau.copy()
+        wheel = max(abs(tau[0]) / lim[0], abs(tau[1]) / lim[1])
+        wheel_sat = wheel > 1.0
+        if wheel_sat:
+            out[0] /= wheel
+            out[1] /= wheel
+        arm_sat = False
+        for i in (2, 3, 4):
+            if abs(tau[i]) > lim[i]:
+                out[i] = math.copysign(lim[i], tau[i])
+                arm_sat = True
+        return out, wheel_sat, arm_sat
+
+    def _q_ddot_norm(self, q_dot, h):
+        prev = getattr(self, '_q_dot_prev', None)
+        self._q_dot_prev = q_dot.copy()
+        if prev is None or h <= 0.0:
+            return 0.0
+        d = (q_dot - prev) / h
+        return math.sqrt(float(d @ d))
