@@ -1,0 +1,415 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The simulated world: the robot, the ground and the work surface in PyBullet.
+
+Usage::
+
+    with World(scenario) as world:
+        while world.t < scenario.duration:
+            s = world.state()
+            world.apply_efforts(law(s))
+            world.step()
+
+Conventions are those of docs/architecture.md: ``q = [x, y, theta, theta1,
+theta2, theta3]`` with ``(x, y)`` the axle centre and ``theta`` the paper's
+heading (forward axis ``(-sin theta, cos theta)``); efforts
+``[tau_l, tau_r, tau_1, tau_2, tau_3]``; the sensor wrench is the one the tool
+applies to the sensor, in the ``tip_ft_sensor`` frame.
+"""
+
+from dataclasses import dataclass
+import math
+import os
+import tempfile
+
+from mobman_sim.robot_description import generate_urdf, link_inertias
+from mobman_sim.surface import Surface
+import numpy as np
+import pybullet as pb
+
+EFFORT_JOINTS = ('wheel_left_joint', 'wheel_right_joint', 'arm_joint_1',
+                 'arm_joint_2', 'arm_joint_3')
+SENSOR_JOINT = 'tip_ft_sensor_joint'
+WHEEL_LINKS = ('wheel_left_link', 'wheel_right_link')
+CASTER_LINKS = ('caster_front_left_link', 'caster_front_right_link',
+                'caster_rear_left_link', 'caster_rear_right_link')
+TOOL_LINK = 'tip_ft_sensor'
+
+
+@dataclass(frozen=True)
+class WorldState:
+    """What the robot's own sensors give at time ``t`` (fresh arrays per call).
+
+    ``q``, ``q_dot``: paper coordinates (6); ``wheel_angles``, ``wheel_rates``
+    [left, right]; ``applied_efforts`` (5) the saturated efforts of the last
+    step; ``sensor_force`` / ``sensor_torque`` (3 each) the wrench the tool
+    applies to the sensor, in the sensor frame, torque about the sensor
+    origin (zero before the first step).
+    """
+
+    t: float
+    q: np.ndarray
+    q_dot: np.ndarray
+    wheel_angles: np.ndarray
+    wheel_rates: np.ndarray
+    applied_efforts: np.ndarray
+    sensor_force: np.ndarray
+    sensor_torque: np.ndarray
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    """What only the simulator knows, for tests and plots (world frame, SI).
+
+    ``normal_force``: total tip-surface normal force (>= 0);
+    ``contact_force``: the contact force on the tip (3);
+    ``contact_point``: force-weighted contact point on the surface (3, NaN
+    when not in contact); ``surface_normal``: unit normal of the exact Phi
+    at that point; ``contact_normal``: the simulated surface's contact normal;
+    ``tip_position``: the tip point chi of the simulated robot;
+    ``sensor_rotation``: 3x3 world rotation of the sensor frame;
+    ``roll``/``pitch``: base tilt (rad, about the base x and y axes);
+    ``wheel_loads`` [left, right] and ``caster_loads`` [fl, fr, rl, rr]:
+    ground normal forces (N).
+    """
+
+    t: float
+    in_contact: bool
+    normal_force: float
+    contact_force: np.ndarray
+    contact_point: np.ndarray
+    surface_normal: np.ndarray
+    contact_normal: np.ndarray
+    tip_position: np.ndarray
+    sensor_rotation: np.ndarray
+    roll: float
+    pitch: float
+    wheel_loads: np.ndarray
+    caster_loads: np.ndarray
+
+
+def _wrap(a):
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class World:
+    """One PyBullet world (its own DIRECT client) built from a Scenario."""
+
+    def __init__(self, scenario):
+        """Build the world and put it in the scenario's initial state."""
+        self.scenario = scenario
+        self.surface = Surface(scenario.surface)
+        self._dt = float(scenario.dt)
+        self._limits = np.array(scenario.effort_limits.as_list(), dtype=float)
+        self._limit_list = [float(v) for v in self._limits]
+        self._neg_limit_list = [-v for v in self._limit_list]
+        self._cid = pb.connect(pb.DIRECT)
+        self._closed = False
+        try:
+            self._build()
+            self._saved = None
+            self.reset()
+        except Exception:
+            self.close()
+            raise
+
+    # -- construction -------------------------------------------------------
+
+    def _build(self):
+        sc, cid = self.scenario, self._cid
+        r = sc.robot
+        pb.resetSimulation(physicsClientId=cid)
+        pb.setGravity(0.0, 0.0, -sc.gravity, physicsClientId=cid)
+        pb.setTimeStep(self._dt, physicsClientId=cid)
+        pb.setPhysicsEngineParameter(numSolverIterations=sc.solver_iterations,
+                                     deterministicOverlappingPairs=1,
+                                     physicsClientId=cid)
+        plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid)
+        self.ground_id = pb.createMultiBody(0.0, plane, physicsClientId=cid)
+        fd, path = tempfile.mkstemp(suffix='.urdf', prefix='mobman_')
+        try:
+            with os.fdopen(fd, 'w', encoding='utf-8') as f:
+                f.write(generate_urdf(r))
+            flags = pb.URDF_USE_IMPLICIT_CYLINDER | pb.URDF_USE_INERTIA_FROM_FILE
+            self.robot_id = pb.loadURDF(path, [0, 0, r.wheel_radius], flags=flags,
+                                        physicsClientId=cid)
+        finally:
+            os.unlink(path)
+        self.surface_id = self.surface.create_body(pb, cid)
+
+        self.joint_index = {}
+        self.link_index = {'base_link': -1}
+        for j in range(pb.getNumJoints(self.robot_id, physicsClientId=cid)):
+            info = pb.getJointInfo(self.robot_id, j, physicsClientId=cid)
+            self.joint_index[info[1].decode()] = j
+            self.link_index[info[12].decode()] = j
+        self._effort_idx = [self.joint_index[n] for n in EFFORT_JOINTS]
+        self._read_idx = self._effort_idx + [self.joint_index[SENSOR_JOINT]]
+        self._tool = self.link_index[TOOL_LINK]
+        self._wheels = [self.link_index[n] for n in WHEEL_LINKS]
+        self._casters = [self.link_index[n] for n in CASTER_LINKS]
+
+        for link in self.link_index.values():
+            pb.changeDynamics(self.robot_id, link, linearDamping=0.0, angularDamping=0.0,
+                              maxJointVelocity=1000.0, physicsClientId=cid)
+            if link != self._tool:
+                pb.setCollisionFilterPair(self.robot_id, self.surface_id, link, -1, 0,
+                                          physicsClientId=cid)
+        for link in self._wheels:
+            pb.changeDynamics(self.robot_id, link, lateralFriction=r.wheel_friction,
+                              rollingFriction=0.0, spinningFriction=0.0,
+                              physicsClientId=cid)
+        for link in self._casters:
+            pb.changeDynamics(self.robot_id, link, lateralFriction=0.0,
+                              rollingFriction=0.0, spinningFriction=0.0,
+                              physicsClientId=cid)
+        tool_kw = {}
+        s = sc.surface
+        if s.contact_stiffness > 0.0:
+            tool_kw = {'contactStiffness': s.contact_stiffness,
+                       'contactDamping': s.contact_damping}
+        pb.changeDynamics(self.robot_id, self._tool, lateralFriction=0.0,
+                          rollingFriction=0.0, spinningFriction=0.0,
+                          physicsClientId=cid, **tool_kw)
+        pb.changeDynamics(self.ground_id, -1, lateralFriction=r.ground_friction,
+                          rollingFriction=0.0, spinningFriction=0.0, physicsClientId=cid)
+        pb.changeDynamics(self.surface_id, -1, lateralFriction=0.0, rollingFriction=0.0,
+                          spinningFriction=0.0, physicsClientId=cid)
+        # Default velocity motors off: the joints are torque driven.
+        n = len(self._effort_idx)
+        pb.setJointMotorControlArray(self.robot_id, self._effort_idx, pb.VELOCITY_CONTROL,
+                                     targetVelocities=[0.0] * n, forces=[0.0] * n,
+                                     physicsClientId=cid)
+        pb.enableJointForceTorqueSensor(self.robot_id, self.joint_index[SENSOR_JOINT], 1,
+                                        physicsClientId=cid)
+        # base_link frame (axle centre) relative to the base COM frame.
+        self._com_offset = (r.chassis_com_x, 0.0, 0.0)
+        tool_mass, tool_com = link_inertias(r)['tool'][:2]
+        self._tool_com_z = float(tool_com[2])
+        self.tool_mass = tool_mass
+
+    # -- public API ---------------------------------------------------------
+
+    @property
+    def t(self):
+        """Return the simulated time (s) since the last reset."""
+        return self._t
+
+    @property
+    def dt(self):
+        """Return the fixed step (s)."""
+        return self._dt
+
+    @property
+    def effort_limits(self):
+        """Return the physical effort limits [tau_l, tau_r, tau_1, tau_2, tau_3]."""
+        return self._limits.copy()
+
+    @property
+    def client_id(self):
+        """Return the PyBullet physicsClientId of this world."""
+        return self._cid
+
+    def reset(self):
+        """Put the world in the scenario's initial state; t = 0."""
+        if self._saved is None:
+            self._place_initial()
+            self._saved = pb.saveState(physicsClientId=self._cid)
+        else:
+            pb.restoreState(stateId=self._saved, physicsClientId=self._cid)
+        self._t = 0.0
+        self._steps = 0
+        self._applied = [0.0] * 5
+        self._theta = None
+        self._read()
+        self._sensor = (0.0,) * 6
+
+    def apply_efforts(self, tau):
+        """Set the efforts for the next step; return them as saturated.
+
+        ``tau = [tau_l, tau_r, tau_1, tau_2, tau_3]`` (N m, N m, N m, N m, N).
+        Each is clipped to the world's physical limit and held for the
+        following ``step()`` calls until changed.
+        """
+        try:
+            vals = [float(v) for v in tau]
+        except TypeError:
+            raise ValueError('efforts must be 5 finite numbers, got %r' % (tau,))
+        if len(vals) != 5 or not all(math.isfinite(v) for v in vals):
+            raise ValueError('efforts must be 5 finite numbers, got %r' % (tau,))
+        lim = self._limit_list
+        self._applied = [lo if v < lo else hi if v > hi else v
+                         for v, lo, hi in zip(vals, self._neg_limit_list, lim)]
+        return np.array(self._applied)
+
+    def step(self):
+        """Advance one dt with the current efforts and the base disturbance."""
+        cid = self._cid
+        pb.setJointMotorControlArray(self.robot_id, self._effort_idx, pb.TORQUE_CONTROL,
+                                     forces=self._applied, physicsClientId=cid)
+        d = self.scenario.disturbance
+        if d.enabled and d.amplitude > 0.0:
+            w = d.frequency * self._t
+            pb.applyExternalForce(self.robot_id, -1,
+                                  [d.amplitude * math.sin(w), d.amplitude * math.cos(w), 0.0],
+                                  self._axle, pb.WORLD_FRAME, physicsClientId=cid)
+        pb.stepSimulation(physicsClientId=cid)
+        self._steps += 1
+        self._t = self._steps * self._dt
+        self._read()
+
+    def disturbance_force(self, t=None):
+        """Return the base disturbance force (world frame, N) at time t."""
+        d = self.scenario.disturbance
+        t = self._t if t is None else t
+        if not d.enabled:
+            return np.zeros(3)
+        w = d.frequency * t
+        return np.array([d.amplitude * math.sin(w), d.amplitude * math.cos(w), 0.0])
+
+    def state(self):
+        """Return the current WorldState."""
+        a = np.array(self._raw + self._sensor + tuple(self._applied))
+        return WorldState(t=self._t, q=a[0:6], q_dot=a[6:12], wheel_angles=a[12:14],
+                          wheel_rates=a[14:16], applied_efforts=a[22:27],
+                          sensor_force=a[16:19], sensor_torque=a[19:22])
+
+    def ground_truth(self):
+        """Return the GroundTruth of the current state."""
+        cid = self._cid
+        cps = pb.getContactPoints(self.robot_id, self.surface_id, self._tool, -1,
+                                  physicsClientId=cid)
+        force = np.zeros(3)
+        point = np.zeros(3)
+        total = 0.0
+        for cp in cps:
+            fn = cp[9]
+            total += fn
+            force += fn * np.asarray(cp[7])
+            point += fn * np.asarray(cp[6])
+        in_contact = total > 0.0
+        if in_contact:
+            point /= total
+            n_sim = force / np.linalg.norm(force)
+            n_true = self.surface.normal(point[0], point[1])
+        else:
+            point[:] = np.nan
+            n_sim = np.full(3, np.nan)
+            n_true = np.full(3, np.nan)
+        ls = pb.getLinkState(self.robot_id, self._tool, computeForwardKinematics=1,
+                             physicsClientId=cid)
+        rot = np.array(pb.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+        tip = np.asarray(ls[4]) + rot @ np.array([0.0, 0.0, self.scenario.robot.tool_length])
+        _, orn = pb.getBasePositionAndOrientation(self.robot_id, physicsClientId=cid)
+        roll, pitch, _ = pb.getEulerFromQuaternion(orn)
+        return GroundTruth(t=self._t, in_contact=bool(in_contact), normal_force=float(total),
+                           contact_force=force, contact_point=point, surface_normal=n_true,
+                           contact_normal=n_sim, tip_position=tip, sensor_rotation=rot,
+                           roll=roll, pitch=pitch,
+                           wheel_loads=self._loads(self._wheels),
+                           caster_loads=self._loads(self._casters))
+
+    def close(self):
+        """Disconnect this world's PyBullet client (idempotent)."""
+        if not self._closed:
+            self._closed = True
+            try:
+                pb.disconnect(physicsClientId=self._cid)
+            except pb.error:
+                pass
+
+    def __enter__(self):
+        """Return self for ``with World(s) as w``."""
+        return self
+
+    def __exit__(self, *exc):
+        """Close the world."""
+        self.close()
+        return False
+
+    def __del__(self):
+        """Close on garbage collection if still open."""
+        try:
+            self.close()
+        except Exception:  # noqa: B902 - interpreter shutdown
+            pass
+
+    # -- internals ----------------------------------------------------------
+
+    def _loads(self, links):
+        out = np.zeros(len(links))
+        for i, link in enumerate(links):
+            for cp in pb.getContactPoints(self.robot_id, self.ground_id, link, -1,
+                                          physicsClientId=self._cid):
+                out[i] += cp[9]
+        return out
+
+    def _place_initial(self):
+        sc, cid = self.scenario, self._cid
+        ini, r = sc.initial, sc.robot
+        psi = ini.theta + math.pi / 2
+        orn = pb.getQuaternionFromEuler([0.0, 0.0, psi])
+        c, s = math.cos(psi), math.sin(psi)
+        off = np.array([c * self._com_offset[0], s * self._com_offset[0], 0.0])
+        axle = np.array([ini.x, ini.y, r.wheel_radius])
+        w = ini.theta_dot
+        v_com = np.array([ini.x_dot, ini.y_dot, 0.0]) + np.cross([0.0, 0.0, w], off)
+        pb.resetBasePositionAndOrientation(self.robot_id, (axle + off).tolist(), orn,
+                                           physicsClientId=cid)
+        pb.resetBaseVelocity(self.robot_id, v_com.tolist(), [0.0, 0.0, w],
+                             physicsClientId=cid)
+        v = -ini.x_dot * math.sin(ini.theta) + ini.y_dot * math.cos(ini.theta)
+        rates = [(v - r.half_axle * w) / r.wheel_radius,
+                 (v + r.half_axle * w) / r.wheel_radius,
+                 ini.theta1_dot, ini.theta2_dot, ini.theta3_dot]
+        values = [0.0, 0.0, ini.theta1, ini.theta2, ini.theta3]
+        for j, q0, v0 in zip(self._effort_idx, values, rates):
+            pb.resetJointState(self.robot_id, j, q0, v0, physicsClientId=cid)
+
+    def _read(self):
+        cid, rid = self._cid, self.robot_id
+        pos, orn = pb.getBasePositionAndOrientation(rid, physicsClientId=cid)
+        lin, ang = pb.getBaseVelocity(rid, physicsClientId=cid)
+        qx, qy, qz, qw = orn
+        # Rotation of the COM offset (base x axis) and the yaw of the base.
+        r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
+        r10 = 2.0 * (qx * qy + qz * qw)
+        r20 = 2.0 * (qx * qz - qy * qw)
+        ox = self._com_offset[0]
+        off = (r00 * ox, r10 * ox, r20 * ox)
+        ax, ay, az = pos[0] - off[0], pos[1] - off[1], pos[2] - off[2]
+        self._axle = [ax, ay, az]
+        wx, wy, wz = ang
+        # v_axle = v_com + w x (axle - com) = v_com - w x off
+        vx = lin[0] - (wy * off[2] - wz * off[1])
+        vy = lin[1] - (wz * off[0] - wx * off[2])
+        raw = math.atan2(r10, r00) - math.pi / 2
+        prev = self._theta
+        if prev is None:
+            prev = self.scenario.initial.theta
+        theta = prev + _wrap(raw - prev)
+        self._theta = theta
+        js = pb.getJointStates(rid, self._read_idx, physicsClientId=cid)
+        j0, j1, j2, j3, j4, j5 = js
+        self._raw = (ax, ay, theta, j2[0], j3[0], j4[0],
+                     vx, vy, wz, j2[1], j3[1], j4[1],
+                     j0[0], j1[0], j0[1], j1[1])
+        f = j5[2]
+        # PyBullet reports the wrench the sensor applies to the tool at the
+        # tool's COM; the sensor sees the opposite, taken about its origin:
+        # M_origin = M_com + r_com x F with r_com = (0, 0, cz).
+        fx, fy, fz = -f[0], -f[1], -f[2]
+        cz = self._tool_com_z
+        self._sensor = (fx, fy, fz, -f[3] - cz * fy, -f[4] + cz * fx, -f[5])
