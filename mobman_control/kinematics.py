@@ -171,5 +171,5 @@ def sensor_rotation(q):
 
 
 def wrap_angle(a):
-    """Wrap an angle to (-pi, pi]."""
+    """Wrap an angle to [-pi, pi)."""
     return a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))

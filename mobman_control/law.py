@@ -27,6 +27,7 @@ import math
 import numpy as np
 
 from . import kinematics as kin
+from .chained import base_reference
 from .params import Config
 
 _EZ = np.array([0.0, 0.0, 1.0])
@@ -118,17 +119,14 @@ class ForceMotionLaw:
         zeta = kin.chained_coordinates(q)
         u = kin.u_from_q_dot(q, q_dot)
         zeta_d, (ud1, ud2) = ref.zeta(t)
-        e1 = kin.wrap_angle(zeta[0] - zeta_d[0])
-        e2 = zeta[1] - zeta_d[1]
-        e3 = zeta[2] - zeta_d[2]
+        k2, k3 = cfg.k2, cfg.k3
+        base = base_reference(zeta, zeta_d, ud1, ud2, self.eta, cfg.k0, cfg.k1, k2, k3)
+        e1, e2, e3 = base.e
+        s3 = base.s[2]
         z3 = zeta[2]
-        k0, k1, k2, k3 = cfg.k0, cfg.k1, cfg.k2, cfg.k3
-        s1, s2, s3 = e1, e2, e3 + k2 * e2 * ud1                       # s of (28)
-        a11 = k1 * s1 + s2 * z3 + k2 * ud1 * s3 * z3                   # A1 of (39)
-        a12 = s3
-        eta_dot = -k0 * self.eta - a11                                 # (28)
-        u1r = ud1 + self.eta                                           # u_bd^1 (28)
-        u2r = ud2 - s2 * ud1 - k3 * s3 - k2 * ud1 * ud1 * e3
+        a11, a12 = base.a1                                             # A1 of (39)
+        eta_dot = base.eta_dot                                         # (28)
+        u1r, u2r = base.u1r, base.u2r                                  # u_bd^1 (28)
         if cfg.bound_references:
             u1r, u2r = self._bound_base_reference(zeta[1], u1r, u2r)
         qa1 = q[3:5]
@@ -297,16 +295,24 @@ class ForceMotionLaw:
         return w, v - zeta2 * w
 
     def _surface_rate_from_force(self, chi, grad, grad_norm, n_hat, lam, e_f, in_contact):
-        """Normalised gradient step on 0.5 |n_hat(W_hat) lambda - F|^2 while in contact."""
+        """Damped Gauss-Newton rate on 0.5 |n_hat(W_hat) lambda - F|^2 while in contact.
+
+        The rate is -gamma (J^T J + eps I)^-1 J^T e_f with J = d e_f / d W_hat, so
+        both entries of W_hat converge at about gamma whatever chi_x and chi_y;
+        eps (1 % of the mean eigenvalue) keeps it bounded where a column of J
+        vanishes (chi_x or chi_y near 0).
+        """
         if not in_contact:
             return np.zeros(2)
         # d n_hat / d W_hat = (I - n n^T) S_Phi / |grad|, S_Phi columns 2 chi_x e_x, 2 chi_y e_y
         proj = np.eye(3) - np.outer(n_hat, n_hat)
         s_cols = np.array([[2.0 * chi[0], 0.0], [0.0, 2.0 * chi[1]], [0.0, 0.0]])
         jac = lam * (proj @ s_cols) / grad_norm                        # d e_f / d W_hat
-        grad_j = jac.T @ e_f
-        scale = float(np.sum(jac * jac)) + 1e-9
-        return -self.config.surface_gain * grad_j / scale
+        jtj = jac.T @ jac
+        eps = 0.005 * (jtj[0, 0] + jtj[1, 1]) + 1e-12
+        jtj[0, 0] += eps
+        jtj[1, 1] += eps
+        return -self.config.surface_gain * np.linalg.solve(jtj, jac.T @ e_f)
 
     def _saturate(self, tau):
         """Clip efforts; the two wheels are scaled together to keep their ratio."""

@@ -1,0 +1,111 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Unit tests of the law: Lyapunov decrease, orthogonality (20), bounded output."""
+
+import math
+
+from mobman_control import kinematics as kin
+from mobman_control.chained import base_reference, lyapunov_v1
+from mobman_control.law import ForceMotionLaw, Reference
+from mobman_control.measurement import Measurement
+from mobman_control.params import make_config, paper_values
+import numpy as np
+
+G = kin.Geometry()
+
+
+def test_v1_decreases_along_the_chained_dynamics_with_ideal_tracking():
+    """With u = u_bd^1 (u~ = 0), a finite difference of V1 matches (and is <= 0)."""
+    rng = np.random.default_rng(10)
+    k0, k1, k2, k3 = 5.0, 6.0, 1.0, 1.0
+    for _ in range(200):
+        zeta = rng.uniform(-3.0, 3.0, 3)
+        eta = rng.uniform(-2.0, 2.0)
+        t = rng.uniform(0.0, 10.0)
+        zeta_d = (t, 2.0, 0.0)
+        ref = base_reference(zeta, zeta_d, 1.0, 0.0, eta, k0, k1, k2, k3)
+        u1, u2 = ref.u1r, ref.u2r
+        h = 1e-7
+        # Integrate the chained form (8) and the desired motion one tiny step.
+        zeta_next = (zeta[0] + h * u1, zeta[1] + h * zeta[2] * u1, zeta[2] + h * u2)
+        ref_next = base_reference(zeta_next, (t + h, 2.0, 0.0), 1.0, 0.0,
+                                  eta + h * ref.eta_dot, k0, k1, k2, k3)
+        v_dot = (lyapunov_v1(ref_next.s, eta + h * ref.eta_dot, k1)
+                 - lyapunov_v1(ref.s, eta, k1)) / h
+        s1, s2, s3 = ref.s
+        predicted = -k0 * eta ** 2 - k2 * s2 ** 2 - k3 * s3 ** 2
+        assert abs(v_dot - predicted) < 1e-4 * (1.0 + abs(predicted))
+        assert v_dot <= 1e-6
+
+
+def _measurement(rng, t=1.0):
+    q = np.array([rng.uniform(-2.5, 2.5), rng.uniform(-2.5, 2.5), rng.uniform(-3, 3),
+                  rng.uniform(1.2, 1.9), rng.uniform(1.2, 1.9), rng.uniform(0.0, 0.3)])
+    q_dot = rng.normal(scale=0.5, size=6)
+    force = rng.normal(scale=5.0, size=3) + np.array([0.0, 0.0, 10.0])
+    return Measurement(t, q, q_dot, force)
+
+
+def test_l_is_orthogonal_to_the_estimated_constraint_along_a_trajectory():
+    """L^T J2^T = 0 of (20) at every step of a random walk of the state."""
+    law = ForceMotionLaw(make_config(), G, Reference(), 1e-3)
+    rng = np.random.default_rng(11)
+    m = _measurement(rng)
+    for k in range(200):
+        m = Measurement(m.t + 1e-3, m.q + 1e-3 * m.q_dot, m.q_dot, m.force)
+        w = law.w_hat.copy()      # L of this step is built from the estimate before it
+        law.step(m)
+        chi = kin.tip_position(m.q, G)
+        grad = np.array([2 * w[0] * chi[0], 2 * w[1] * chi[1], 1.0])
+        j2 = (grad / np.linalg.norm(grad)) @ kin.tip_jacobian_u(m.q, G)
+        assert np.abs(law.l_prev.T @ j2).max() < 1e-12
+
+
+def test_output_is_finite_and_within_limits_for_random_admissible_inputs():
+    cfg = make_config()
+    rng = np.random.default_rng(12)
+    for variant in (cfg, make_config(paper_values()).replace(saturate_efforts=True)):
+        law = ForceMotionLaw(variant, G, Reference(), 1e-3)
+        lim = np.array(variant.effort_limits)
+        for k in range(300):
+            tau = law.step(_measurement(rng, t=k * 1e-3))
+            assert tau.shape == (5,)
+            assert np.all(np.isfinite(tau))
+            assert np.all(np.abs(tau) <= lim * (1 + 1e-12))
+            assert np.all(np.isfinite(law.c_hat)) and np.all(np.isfinite(law.w_hat))
+
+
+def test_wheel_saturation_keeps_the_ratio_of_the_two_wheels():
+    law = ForceMotionLaw(make_config(), G, Reference(), 1e-3)
+    out, wheel_sat, arm_sat = law._saturate(np.array([30.0, -15.0, 1.0, -50.0, 3.0]))
+    assert wheel_sat and arm_sat
+    assert out[0] == 10.0 and out[1] == -5.0
+    assert out[3] == -20.0 and out[2] == 1.0 and out[4] == 3.0
+
+
+def test_surface_estimate_from_force_direction_converges_on_a_static_contact():
+    """With F along the true normal of alpha = 0.05, W_hat goes there from 0.005."""
+    cfg = make_config()
+    law = ForceMotionLaw(cfg, G, Reference(), 1e-3)
+    q = np.array([2.0, 0.0, 0.0, 0.5 * math.pi, 0.5 * math.pi, 0.2])
+    chi = kin.tip_position(q, G)
+    alpha = 0.05
+    n = np.array([2 * alpha * chi[0], 2 * alpha * chi[1], 1.0])
+    force = 10.0 * n / np.linalg.norm(n)
+    for k in range(2000):
+        law.step(Measurement(k * 1e-3, q, np.zeros(6), force))
+    assert abs(law.w_hat[0] - alpha) < 1e-3 * alpha
+    # chi_y = d = 0.5 here: W2 is observable too and converges.
+    assert abs(law.w_hat[1] - alpha) < 1e-3 * alpha
