@@ -1,0 +1,223 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+ROS 2 parameters of the controller, built from ``mobman_control.params.SCHEMA``.
+
+One schema gives each gain its ParameterDescriptor (type, description, range,
+read_only for the structural ones). Changes that ``ros2 param set`` makes go
+through :class:`LiveConfig`: rclpy checks read_only, type and scalar ranges
+first, then the whole new set is validated with ``make_config`` (array
+ranges, sizes and the cross-parameter rules). A refused change leaves every
+value as it was; an accepted one is handed to the law at its next cycle.
+"""
+
+import array
+import math
+import os
+import threading
+
+from mobman_control.params import ConfigError
+from mobman_control.params import make_config
+from mobman_control.params import SCHEMA
+from mobman_control.params import SPECS
+from rcl_interfaces.msg import FloatingPointRange
+from rcl_interfaces.msg import IntegerRange
+from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import ParameterType
+from rcl_interfaces.msg import SetParametersResult
+
+PACKAGE = 'mobman'
+_SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def package_file(*parts):
+    """
+    Return a file of the package's share directory (config, urdf, launch).
+
+    Looked up through the ament index, as in an installed workspace; falls
+    back to the source tree (a pip or editable install has no share
+    directory).
+    """
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        from ament_index_python.packages import PackageNotFoundError
+        try:
+            path = os.path.join(get_package_share_directory(PACKAGE), *parts)
+            if os.path.exists(path):
+                return path
+        except (PackageNotFoundError, EnvironmentError):
+            pass
+    except ImportError:
+        pass
+    return os.path.join(_SOURCE_ROOT, *parts)
+
+
+_TYPES = {
+    'double': ParameterType.PARAMETER_DOUBLE,
+    'bool': ParameterType.PARAMETER_BOOL,
+    'int': ParameterType.PARAMETER_INTEGER,
+}
+
+
+def parameter_type(spec):
+    """Return the rcl_interfaces ParameterType constant of a Spec."""
+    if spec.size is not None:
+        return ParameterType.PARAMETER_DOUBLE_ARRAY
+    return _TYPES[spec.type]
+
+
+def range_text(spec):
+    """Return the allowed values of a Spec as text, for descriptors and docs."""
+    if spec.type == 'bool':
+        return 'true or false'
+    lo = '-inf' if math.isinf(spec.lo) else repr(spec.lo)
+    hi = 'inf' if math.isinf(spec.hi) else repr(spec.hi)
+    if spec.size is not None:
+        return f'{spec.size} values, each in [{lo}, {hi}]'
+    return f'[{lo}, {hi}]'
+
+
+def descriptor(spec):
+    """
+    Return the ParameterDescriptor of one Spec.
+
+    Scalars get a FloatingPointRange (IntegerRange for ints), which rclpy
+    enforces itself; arrays state their size and range in
+    ``additional_constraints`` and are checked by ``make_config``.
+    Parameters that may not change while the law runs are read_only.
+    """
+    desc = ParameterDescriptor(
+        name=spec.name,
+        type=parameter_type(spec),
+        description=spec.description,
+        read_only=not spec.live,
+        additional_constraints=range_text(spec) + (
+            '' if spec.live else '; read-only: set at start-up'),
+    )
+    finite = math.isfinite(spec.lo) and math.isfinite(spec.hi)
+    if spec.type == 'double' and finite:
+        desc.floating_point_range = [
+            FloatingPointRange(from_value=float(spec.lo), to_value=float(spec.hi), step=0.0)]
+    elif spec.type == 'int' and finite:
+        desc.integer_range = [
+            IntegerRange(from_value=int(spec.lo), to_value=int(spec.hi), step=1)]
+    return desc
+
+
+def ros_value(spec, value):
+    """Convert a schema value (tuple, float, bool) to what declare_parameter takes."""
+    if spec.size is not None:
+        return [float(v) for v in value]
+    if spec.type == 'double':
+        return float(value)
+    return value
+
+
+def python_value(value):
+    """Convert a parameter value from rclpy (array.array, list) to schema form."""
+    if isinstance(value, (array.array, list, tuple)):
+        return tuple(float(v) for v in value)
+    return value
+
+
+def declare_schema(node):
+    """
+    Declare every SCHEMA parameter on ``node`` with its descriptor and default.
+
+    Values given at start-up (``--ros-args --params-file``, ``-p``,
+    ``parameter_overrides``) take precedence over the defaults, as usual.
+    """
+    node.declare_parameters('', [
+        (spec.name, ros_value(spec, spec.default), descriptor(spec)) for spec in SCHEMA])
+
+
+def read_values(node):
+    """Return the current SCHEMA parameter values of ``node`` as a dict."""
+    return {spec.name: python_value(node.get_parameter(spec.name).value) for spec in SCHEMA}
+
+
+class LiveConfig:
+    """
+    The controller's validated Config, kept in step with the node's parameters.
+
+    Construct after the node has declared any other parameter it owns: this
+    declares the SCHEMA parameters, validates the start-up values (raising
+    ConfigError naming the key) and installs the parameter callbacks.
+    ``extra_check(name, value)`` may refuse a node-only parameter by
+    returning a reason string. The control loop calls :meth:`take` once per
+    cycle: it returns a new Config when one was accepted since the last call,
+    else None.
+    """
+
+    def __init__(self, node, extra_check=None):
+        """Declare, validate and watch the controller parameters of ``node``."""
+        self._node = node
+        self._extra_check = extra_check
+        self._lock = threading.Lock()
+        declare_schema(node)
+        self._config = make_config(read_values(node))
+        self._pending = None
+        self.accepted = 0
+        self.refused = 0
+        node.add_on_set_parameters_callback(self._on_set)
+        node.add_post_set_parameters_callback(self._on_post_set)
+
+    @property
+    def config(self):
+        """Return the last accepted Config (what the law runs with after take())."""
+        with self._lock:
+            return self._config
+
+    def take(self):
+        """Return the Config accepted since the last call, or None."""
+        with self._lock:
+            pending, self._pending = self._pending, None
+        return pending
+
+    def validate(self, parameters):
+        """Return None if the parameters may be set together, else the reason."""
+        with self._lock:
+            values = self._config.as_dict()
+        for p in parameters:
+            if p.name in SPECS:
+                values[p.name] = python_value(p.value)
+            elif self._extra_check is not None:
+                reason = self._extra_check(p.name, p.value)
+                if reason:
+                    return reason
+        try:
+            make_config(values)
+        except ConfigError as exc:
+            return str(exc)
+        return None
+
+    def _on_set(self, parameters):
+        reason = self.validate(parameters)
+        if reason is not None:
+            self.refused += 1
+            self._node.get_logger().warning(f'parameter change refused: {reason}')
+            return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True)
+
+    def _on_post_set(self, parameters):
+        if not any(p.name in SPECS for p in parameters):
+            return
+        config = make_config(read_values(self._node))
+        with self._lock:
+            self._config = config
+            self._pending = config
+        self.accepted += 1
+        names = ', '.join(p.name for p in parameters if p.name in SPECS)
+        self._node.get_logger().info(f'parameters accepted (next cycle): {names}')
