@@ -19,7 +19,9 @@ Frames (see docs/architecture.md and docs/model.md):
 - ``base_link``: origin at the axle centre, at wheel-centre height; x forward,
   y left, z up. Its inertial origin (the chassis COM) is offset forward.
 - ``wheel_left_link`` / ``wheel_right_link``: continuous joints about +y, so a
-  positive rotation rolls the platform forward.
+  positive rotation rolls the platform forward. Visual: a cylinder; collision:
+  a sphere of the wheel radius (``wheel_collision: sphere``), so the ground
+  contact stays under the wheel centre, or the cylinder itself.
 - ``caster_*_link``: fixed sphere casters (frictionless in the world).
 - ``arm_link_1``: ``arm_joint_1`` about z; its x axis is the arm direction
   ``a``, so the joint value is the paper's theta1 (pi/2 points forward).
@@ -192,10 +194,13 @@ def generate_urdf(robot, name='mobman'):
         _, m, pos = layout['wheel_' + side]
         cyl = _cyl(r.wheel_radius, r.wheel_width)
         rpy = (math.pi / 2, 0, 0)
+        if r.wheel_collision == 'sphere':
+            collision = _shape('collision', _sphere(r.wheel_radius))
+        else:
+            collision = _shape('collision', cyl, rpy=rpy)
         out.append(_link('wheel_%s_link' % side,
                          _inertial(m, (0, 0, 0), i_trans, i_axial, i_trans), [
-                             _shape('visual', cyl, rpy=rpy, material='dark'),
-                             _shape('collision', cyl, rpy=rpy)]))
+                             _shape('visual', cyl, rpy=rpy, material='dark'), collision]))
         out.append(_joint('wheel_%s_joint' % side, 'continuous', 'base_link',
                           'wheel_%s_link' % side, pos, axis=(0, 1, 0),
                           limit=(0, 0, 1000.0, 1000.0)))

@@ -84,6 +84,8 @@ class RobotParams:
     chassis_thickness: float = _pos('chassis box thickness, centred on the axle')
     chassis_rear: float = _nonneg('chassis box extends this far behind the axle')
     wheel_width: float = _pos('wheel width')
+    wheel_collision: str = _choice('sphere', 'cylinder',
+                                   doc='collision shape of the wheels (visual: cylinder)')
     arm_base_height: float = _pos('height of the theta1 joint above the ground')
     link1_mass: float = _pos('m1')
     link2_mass: float = _pos('m2')

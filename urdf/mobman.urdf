@@ -33,8 +33,8 @@
       <material name="dark"/>
     </visual>
     <collision>
-      <origin xyz="0.0 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
-      <geometry><cylinder radius="0.5" length="0.06"/></geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.5"/></geometry>
     </collision>
   </link>
   <joint name="wheel_left_joint" type="continuous">
@@ -56,8 +56,8 @@
       <material name="dark"/>
     </visual>
     <collision>
-      <origin xyz="0.0 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
-      <geometry><cylinder radius="0.5" length="0.06"/></geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.5"/></geometry>
     </collision>
   </link>
   <joint name="wheel_right_joint" type="continuous">

@@ -20,6 +20,7 @@ robot:
   chassis_thickness: 0.1
   chassis_rear: 0.55
   wheel_width: 0.06
+  wheel_collision: sphere     # a rim contact of a cylinder slips 1.4 % on the circle
   arm_base_height: 0.55      # theta1 joint on the chassis top
   link1_mass: 1.0            # m1
   link2_mass: 0.5            # m2
