@@ -35,8 +35,9 @@ def scenario(**over):
 
 def on_circle(**over):
     """Return a scenario that starts on the desired circle with its velocity."""
-    base = dict(initial__x=2.0, initial__y=0.0, initial__theta=0.0, initial__x_dot=0.0,
-                initial__y_dot=2.0, initial__theta_dot=1.0, disturbance__enabled=False)
+    base = {'initial__x': 2.0, 'initial__y': 0.0, 'initial__theta': 0.0,
+            'initial__x_dot': 0.0, 'initial__y_dot': 2.0, 'initial__theta_dot': 1.0,
+            'disturbance__enabled': False}
     base.update(over)
     return scenario(**base)
 
@@ -81,9 +82,9 @@ class WheelSpeedPI:
 
 def circle_rates(sc):
     """Return the [left, right] wheel rates of the desired circle."""
-    r, l = sc.robot.wheel_radius, sc.robot.half_axle
+    r, half = sc.robot.wheel_radius, sc.robot.half_axle
     v, w = sc.desired.radius * sc.desired.rate, sc.desired.rate
-    return ((v - l * w) / r, (v + l * w) / r)
+    return ((v - half * w) / r, (v + half * w) / r)
 
 
 def contract_sensor_rotation(q):
