@@ -48,8 +48,8 @@ surface:
   fit_rho_max: 2.0615528128088303  # sqrt(2^2 + 0.5^2): the tip on the circle
   grid_spacing: 0.01
   grid_half_extent: 2.6
-  contact_stiffness: 0.0     # rigid
-  contact_damping: 0.0
+  contact_stiffness: 20000.0 # N/m: 0.5 mm at 10 N; no first-touch spike
+  contact_damping: 300.0     # N s/m (critical for 0.55 kg: 210)
 
 initial:
   x: 2.0
