@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The one metrics function of a run, and the paper's targets it is judged by.
+"""
+The one metrics function of a run, and the paper's targets it is judged by.
 
 ``compute_metrics`` turns a recorder (or the arrays of a saved run) and the
 recorder's exact accumulators into a JSON-ready dict; docs/outputs.md gives
@@ -55,7 +56,8 @@ def _num(x):
 
 
 def window_mask(t, window):
-    """Select the rows of the last ``window`` seconds of a sampled time vector.
+    """
+    Select the rows of the last ``window`` seconds of a sampled time vector.
 
     With sample spacing h (the median spacing) and last time t_end, the rows
     are those with t > t_end - window + h/2: exactly round(window / h) rows of
@@ -100,7 +102,8 @@ def _rows_summary(a, dt_row, contact_threshold=1.0, first_second=1.0):
 
 def compute_metrics(rec_or_arrays, summary=None, alpha_true=None, effort_limits=None,
                     sim_seconds=None, wall_seconds=None, window=5.0):
-    """Compute the metrics of one run as a JSON-serialisable dict.
+    """
+    Compute the metrics of one run as a JSON-serialisable dict.
 
     rec_or_arrays: a ``Recorder`` or a dict column -> array (e.g. from
     ``recorder.read_csv``); summary: ``Recorder.summary()`` (taken from the
@@ -205,7 +208,8 @@ def _rms_sum(ex, ey):
 
 
 def evaluate_targets(m):
-    """Judge the metrics against ``TARGETS``: key -> {metric, value, op, threshold, pass}.
+    """
+    Judge the metrics against ``TARGETS``: key -> {metric, value, op, threshold, pass}.
 
     A missing (None) value never passes.
     """

@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The one set of figures of a run, mirroring the paper's Figs 2-4.
+"""
+The one set of figures of a run, mirroring the paper's Figs 2-4.
 
 ``make_figures`` draws from the arrays of a ``Recorder`` (or of a CSV read
 back with ``recorder.read_csv``), so a saved run can be re-plotted. It draws
@@ -100,10 +101,11 @@ def fig_tracking(arrays, out_dir, title_suffix=''):
         if _plot(ax1, t, v, label):
             mag = np.abs(v)
             mag[mag <= 0.0] = np.nan
-            if _has(mag):
-                ax2.semilogy(t, mag, label=label, color=ax1.lines[-1].get_color())
+            _plot(ax2, t, mag, label, color=ax1.lines[-1].get_color())
     _finish(ax1, r'$q - q_d$ (m or rad)')
     ax1.axhline(0.0, color='k', linewidth=0.6)
+    if ax2.lines:
+        ax2.set_yscale('log')
     _finish(ax2, r'$|q - q_d|$ (m or rad)', legend=False)
     theta3 = _col(arrays, 'theta3', n)
     _plot(ax3, t, theta3, r'$\theta_3$', color='tab:purple')
@@ -162,7 +164,8 @@ def fig_force_alpha(arrays, out_dir, alpha_true=None, title_suffix=''):
 
 
 def make_figures(arrays, out_dir, effort_limits=None, title_suffix='', alpha_true=None):
-    """Write the three figures into out_dir (created if needed); return their paths.
+    """
+    Write the three figures into out_dir (created if needed); return their paths.
 
     arrays: dict column -> array (``Recorder.as_arrays()`` or
     ``recorder.read_csv``), or a ``Recorder``; effort_limits: the five effort

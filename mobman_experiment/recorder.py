@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The one recorder that both the in-process runner and the ROS demo feed.
+"""
+The one recorder that both the in-process runner and the ROS demo feed.
 
 ``Recorder.record`` is called on every control step. It keeps exact running
 accumulators over every call (largest effort magnitudes, time out of contact,
@@ -55,7 +56,8 @@ def wrap_angle(a):
 
 
 class Recorder:
-    """Decimated time series plus exact per-call accumulators of one run.
+    """
+    Decimated time series plus exact per-call accumulators of one run.
 
     ``dt`` is the control period (s): every call stands for ``dt`` seconds in
     the contact-loss times. Rows are the calls with index 0, ``record_every``,
@@ -112,7 +114,8 @@ class Recorder:
 
     def record(self, t, q, q_d, force, force_d, alpha_hat, tau, c_hat, omega_hat, eta,
                truth=None):
-        """Account for one control step; store it as a row on every record_every-th call.
+        """
+        Account for one control step; store it as a row on every record_every-th call.
 
         q: [x, y, theta, theta1, theta2, theta3]; q_d: [x_d, y_d, theta_d,
         theta1_d, theta2_d]; force: measured lambda_h (N); force_d: lambda_d
@@ -284,7 +287,8 @@ class Recorder:
         return {name: np.ascontiguousarray(data[:, j]) for j, name in enumerate(COLUMNS)}
 
     def save_csv(self, path, fmt='%.17g'):
-        """Write the time series as CSV: one header line of column names, then rows.
+        """
+        Write the time series as CSV: one header line of column names, then rows.
 
         The default format round-trips every float64 exactly; NaN is written
         as ``nan``.
