@@ -55,11 +55,13 @@ controller:
     # bound of the forward speed reference (m/s)
     speed_max: 3.0
     # bound of the reference lateral acceleration |v u1| (m/s^2)
-    lateral_accel_max: 2.2
+    lateral_accel_max: 4.0
     # clip efforts to effort_limits (wheels together, keeping their ratio) with anti-windup on every integrator
     saturate_efforts: true
     # bound eta, the forward speed and the lateral acceleration of the reference
     bound_references: true
+    # estimate one alpha for the rotationally symmetric surface (W_hat = [a, a]) instead of the two entries of W_hat separately
+    surface_isotropic: true
     # estimate the surface from the measured force direction instead of (41)
     surface_from_force: true
     # integral action on the force error along the estimated normal

@@ -64,6 +64,9 @@ class Telemetry:
     in_contact: bool = False
     saturated: bool = False
     tau_unsat: np.ndarray = None  # efforts before saturation (5)
+    u: np.ndarray = None          # measured u (5)
+    u_ref: np.ndarray = None      # v of (32): the velocity the law tracks (5)
+    sigma: np.ndarray = None      # sigma of (31) (5)
 
 
 class ForceMotionLaw:
@@ -238,7 +241,8 @@ class ForceMotionLaw:
         normal_cmd = -ref.force + cfg.k_lambda * e_lam
         if cfg.force_integral:
             normal_cmd += cfg.k_force_integral * self.force_integral
-        f_u = -robust - np.array(cfg.k_sigma) * sigma - a_vec + j2 * normal_cmd - tau_h
+        feedback = np.array(cfg.k_sigma) * sigma
+        f_u = -robust - feedback - a_vec + j2 * normal_cmd - tau_h
         tau = kin.input_matrix_inverse(q, g) @ f_u
         tau_unsat = tau.copy()
         if cfg.saturate_efforts:
@@ -282,17 +286,26 @@ class ForceMotionLaw:
         tel.in_contact = in_contact
         tel.saturated = saturated
         tel.tau_unsat = tau_unsat
+        tel.u = u
+        tel.u_ref = v_h
+        tel.sigma = sigma
         return tau
 
     # -- pieces ----------------------------------------------------------------
     def _bound_base_reference(self, zeta2, u1r, u2r):
-        """Bound the forward speed and lateral acceleration of the base reference."""
+        """Bound the base reference's forward speed and lateral acceleration |v w|.
+
+        The yaw rate w = u1r keeps priority (turning on the spot needs no
+        lateral acceleration): the forward speed v = zeta2 u1r + u2r is
+        clipped to speed_max and to lateral_accel_max / |w|; u2r follows.
+        """
         cfg = self.config
         v = zeta2 * u1r + u2r
-        v = min(max(v, -cfg.speed_max), cfg.speed_max)
-        w_max = cfg.lateral_accel_max / max(abs(v), 1e-6)
-        w = min(max(u1r, -w_max), w_max)
-        return w, v - zeta2 * w
+        v_max = min(cfg.speed_max, cfg.lateral_accel_max / max(abs(u1r), 1e-9))
+        if abs(v) <= v_max:
+            return u1r, u2r
+        v = math.copysign(v_max, v)
+        return u1r, v - zeta2 * u1r
 
     def _surface_rate_from_force(self, chi, grad, grad_norm, n_hat, lam, e_f, in_contact):
         """Damped Gauss-Newton rate on 0.5 |n_hat(W_hat) lambda - F|^2 while in contact.
@@ -308,6 +321,11 @@ class ForceMotionLaw:
         proj = np.eye(3) - np.outer(n_hat, n_hat)
         s_cols = np.array([[2.0 * chi[0], 0.0], [0.0, 2.0 * chi[1]], [0.0, 0.0]])
         jac = lam * (proj @ s_cols) / grad_norm                        # d e_f / d W_hat
+        if self.config.surface_isotropic:
+            # One alpha: W_hat = [a, a], d e_f / d a is the sum of the two columns.
+            col = jac[:, 0] + jac[:, 1]
+            rate = -self.config.surface_gain * (col @ e_f) / (col @ col + 1e-12)
+            return np.array([rate, rate])
         jtj = jac.T @ jac
         eps = 0.005 * (jtj[0, 0] + jtj[1, 1]) + 1e-12
         jtj[0, 0] += eps

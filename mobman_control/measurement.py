@@ -62,14 +62,15 @@ def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
                  sensor_force, tool_mass):
     """Build a Measurement from odometry, arm joint states and the sensor force.
 
-    base_pose = (x, y, qx, qy, qz, qw) of the axle-centre frame (x forward);
-    base_twist = (v_forward, v_left, yaw_rate) in that frame (odometry's
-    child-frame convention); arm_* = theta1..3 and their rates.
+    base_pose = (x, y, z, qx, qy, qz, qw) of the axle-centre frame (x
+    forward), as in nav_msgs/Odometry; base_twist = (vx, vy, vz, wx, wy, wz)
+    in that frame (odometry's child-frame convention); arm_* = theta1..3
+    and their rates; sensor_force in the sensor frame.
     """
-    x, y, qx, qy, qz, qw = base_pose
+    x, y, _, qx, qy, qz, qw = base_pose
     psi = yaw_from_quaternion(qx, qy, qz, qw)
     theta = psi - 0.5 * math.pi           # paper heading: forward is theta + pi/2
-    vf, vl, wz = base_twist
+    vf, vl, wz = base_twist[0], base_twist[1], base_twist[5]
     cpsi, spsi = math.cos(psi), math.sin(psi)
     q = np.array([x, y, theta, arm_positions[0], arm_positions[1], arm_positions[2]])
     q_dot = np.array([cpsi * vf - spsi * vl, spsi * vf + cpsi * vl, wz,

@@ -113,7 +113,7 @@ SCHEMA = (
     Spec('eta_max', 'double', 2.0, 1e-6, 1e3, 'bound of eta (rad/s)'),
     Spec('speed_max', 'double', 3.0, 1e-6, 1e3, 'bound of the forward speed reference (m/s)',
          paper=None),
-    Spec('lateral_accel_max', 'double', 2.2, 1e-6, 1e3,
+    Spec('lateral_accel_max', 'double', 4.0, 1e-6, 1e3,
          'bound of the reference lateral acceleration |v u1| (m/s^2)'),
     # The fixes over the printed law, each on its own switch.
     Spec('saturate_efforts', 'bool', True, description='clip efforts to effort_limits '
@@ -122,6 +122,9 @@ SCHEMA = (
     Spec('bound_references', 'bool', True,
          description='bound eta, the forward speed and the lateral acceleration of the '
          'reference', paper=False),
+    Spec('surface_isotropic', 'bool', True,
+         description='estimate one alpha for the rotationally symmetric surface '
+         '(W_hat = [a, a]) instead of the two entries of W_hat separately', paper=False),
     Spec('surface_from_force', 'bool', True,
          description='estimate the surface from the measured force direction instead of '
          '(41)', paper=False),

@@ -14,7 +14,7 @@ robot:
   wheel_mass: 0.5
   caster_mass: 0.05
   platform_yaw_inertia: 2.5  # I_p about the platform COM (vertical axis)
-  chassis_com_x: 0.25
+  chassis_com_x: -0.12        # counterweight behind the axle: robot COM near the axle
   chassis_length: 1.6
   chassis_width: 0.8
   chassis_thickness: 0.1
