@@ -7,9 +7,9 @@
   <material name="orange"><color rgba="0.9 0.5 0.1 1"/></material>
   <link name="base_link">
     <inertial>
-      <origin xyz="0.25 0.0 0.0" rpy="0 0 0"/>
+      <origin xyz="-0.12 0.0 0.0" rpy="0 0 0"/>
       <mass value="3.8"/>
-      <inertia ixx="0.3966015625" ixy="0" ixz="0" iyy="1.5681015624999999" iyz="0" izz="1.9525000000000001"/>
+      <inertia ixx="0.3998002125" ixy="0" ixz="0" iyy="1.5807485324999997" iyz="0" izz="1.9682472"/>
     </inertial>
     <visual>
       <origin xyz="0.25 0.0 0.0" rpy="0.0 0.0 0.0"/>
