@@ -14,7 +14,9 @@
 
 """Tests of the simulated world: torque control, rolling, sensing, determinism."""
 
+import hashlib
 import math
+import struct
 
 from mobman_sim.robot_description import platform_layout
 from mobman_sim.scenario import load_scenario, paper_scenario_path
@@ -306,6 +308,40 @@ def test_same_inputs_give_identical_states_bit_for_bit():
     finally:
         for w in worlds:
             w.close()
+
+
+# sha256 over every WorldState field of 3000 ticks of the paper scenario under
+# fingerprint_efforts(k), recorded with the World of commit 4d89517 (before the
+# tick was optimised), PyBullet 3.2.7. A change of paper.yaml or of the World's
+# physics changes it: recompute it with the World of that commit, never from the
+# code under test.
+FINGERPRINT = 'bcfca18bc676a474b369d577c3969761c9145bc75c629b52913ba1e72c07a7bb'
+FINGERPRINT_Q = ['0x1.4207e27865bdcp+1', '-0x1.65727e89d3670p-4', '0x1.82fb5bdf5a5c8p+0',
+                 '0x1.4322d64e7b690p+1', '0x1.8077d940a95cap+0', '0x1.83ac0a73d0807p-3']
+
+
+def fingerprint_efforts(k):
+    """Return the fixed effort sequence of the fingerprint run (tool pushing)."""
+    return [3.0 * math.sin(0.004 * k), -2.0 * math.cos(0.003 * k) + 1.0,
+            4.0 * math.sin(0.01 * k), 2.0 * math.cos(0.007 * k),
+            5.0 + 3.0 * math.sin(0.02 * k)]
+
+
+def test_states_match_the_recorded_fingerprint_bit_for_bit():
+    h = hashlib.sha256()
+    with World(scenario()) as w:
+        for k in range(3000):
+            s = w.state()
+            for a in (s.q, s.q_dot, s.wheel_angles, s.wheel_rates, s.applied_efforts,
+                      s.sensor_force, s.sensor_torque):
+                h.update(a.tobytes())
+            h.update(struct.pack('<d', s.t))
+            w.apply_efforts(fingerprint_efforts(k))
+            w.step()
+        s = w.state()
+    assert np.linalg.norm(s.sensor_force) > 1.0  # the tool is in contact
+    assert [float(v).hex() for v in s.q] == FINGERPRINT_Q
+    assert h.hexdigest() == FINGERPRINT
 
 
 def test_wheel_loads_and_tilt_at_rest():
