@@ -111,9 +111,9 @@ SCHEMA = (
          'limits of tau_l, tau_r (N m), tau_1, tau_2 (N m), tau_3 (N)',
          paper=(10.0, 10.0, 20.0, 20.0, 30.0)),
     Spec('eta_max', 'double', 2.0, 1e-6, 1e3, 'bound of eta (rad/s)'),
-    Spec('speed_max', 'double', 3.0, 1e-6, 1e3, 'bound of the forward speed reference (m/s)',
+    Spec('speed_max', 'double', 2.5, 1e-6, 1e3, 'bound of the forward speed reference (m/s)',
          paper=None),
-    Spec('lateral_accel_max', 'double', 4.0, 1e-6, 1e3,
+    Spec('lateral_accel_max', 'double', 3.0, 1e-6, 1e3,
          'bound of the reference lateral acceleration |v u1| (m/s^2)'),
     # The fixes over the printed law, each on its own switch.
     Spec('saturate_efforts', 'bool', True, description='clip efforts to effort_limits '

@@ -266,6 +266,11 @@ class Recorder:
         return self._rows
 
     @property
+    def diverged(self):
+        """Whether any call so far met a divergence condition."""
+        return self._diverged
+
+    @property
     def calls(self):
         """Return the number of record() calls."""
         return self._calls

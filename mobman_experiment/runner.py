@@ -1,0 +1,123 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Simulator and law closed in one process, at the scenario's dt.
+
+Each step: the world's sensors are read (mobman_sim.sensors), the law's
+measurement is built from them exactly as the controller node builds it from
+messages (mobman_control.measurement.from_sensors), the law returns efforts,
+the world applies them and steps. One Recorder takes every step.
+"""
+
+from dataclasses import dataclass
+import math
+import sys
+import time
+
+from mobman_control.law import ForceMotionLaw
+from mobman_control.law_setup import law_setup
+from mobman_control.measurement import from_sensors
+from mobman_sim.sensors import read_sensors
+from mobman_sim.world import World
+import numpy as np
+
+from .metrics import compute_metrics
+from .recorder import Recorder
+
+
+@dataclass
+class RunResult:
+    """What a run leaves: the recorder, its metrics, the law (final states)."""
+
+    recorder: Recorder
+    metrics: dict
+    law: ForceMotionLaw
+    effort_limits: list
+
+
+def measurement_of(readings, tool_mass):
+    """Build the law's Measurement from SensorReadings (arm joints are the last 3)."""
+    return from_sensors(readings.t, readings.base_pose, readings.base_twist,
+                        readings.joint_positions[2:], readings.joint_velocities[2:],
+                        readings.wrench_force, tool_mass)
+
+
+def desired_q(reference, t):
+    """Return q_d = [x_d, y_d, theta_d, theta1_d, theta2_d] of the reference at t."""
+    a = reference.rate * t
+    return (reference.radius * math.cos(a), reference.radius * math.sin(a), a,
+            reference.theta1, reference.theta2)
+
+
+class _Progress:
+    """A one-line progress bar on a terminal; silent elsewhere."""
+
+    def __init__(self, total, enabled):
+        self.total = total
+        self.enabled = enabled and sys.stderr.isatty()
+        self.last = -1
+
+    def update(self, k):
+        if not self.enabled:
+            return
+        pct = int(100 * k / self.total)
+        if pct != self.last:
+            self.last = pct
+            bar = '#' * (pct // 4)
+            sys.stderr.write(f'\r[{bar:<25}] {pct:3d}%')
+            sys.stderr.flush()
+
+    def close(self):
+        if self.enabled:
+            sys.stderr.write('\n')
+
+
+def run(scenario, config, duration=None, record_every=10, progress=False, truth=True):
+    """Run the closed loop for duration (default the scenario's) and measure it."""
+    geometry, reference, dt = law_setup(scenario)
+    duration = scenario.duration if duration is None else float(duration)
+    steps = int(round(duration / dt))
+    law = ForceMotionLaw(config, geometry, reference, dt)
+    rec = Recorder(dt, record_every=record_every,
+                   contact_threshold=config.contact_threshold)
+    alpha_true = scenario.surface.alpha
+    bar = _Progress(steps, progress)
+    wall0 = time.perf_counter()
+    with World(scenario) as world:
+        for k in range(steps):
+            readings = read_sensors(world)
+            meas = measurement_of(readings, geometry.tool_mass)
+            tau = law.step(meas)
+            if not np.all(np.isfinite(tau)):
+                tau = np.zeros(5)      # the world refuses non-finite efforts; stop pushing
+            world.apply_efforts(tau)
+            tel = law.telemetry
+            gt_dict = None
+            if truth:
+                gt = world.ground_truth()
+                gt_dict = {'force': gt.normal_force, 'in_contact': gt.in_contact,
+                           'tilt': math.hypot(gt.roll, gt.pitch), 'alpha': alpha_true}
+            rec.record(meas.t, meas.q, desired_q(reference, meas.t), tel.force, reference.force,
+                       law.alpha_hat, tau, law.c_hat, law.omega_hat, law.eta, truth=gt_dict)
+            world.step()
+            bar.update(k + 1)
+            if rec.diverged:
+                break
+        limits = [float(v) for v in world.effort_limits]
+    bar.close()
+    wall = time.perf_counter() - wall0
+    metrics = compute_metrics(rec, rec.summary(), alpha_true=alpha_true, effort_limits=limits,
+                              sim_seconds=rec.calls * dt, wall_seconds=wall)
+    metrics['variant'] = config.variant
+    return RunResult(rec, metrics, law, limits)
