@@ -15,7 +15,7 @@ controller:
     # K_u1: integral gains on the arm velocity error of (30) (not given in the paper)
     k_u1: [1.0, 1.0]
     # K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3
-    k_sigma: [30.0, 8.0, 5.0, 5.0, 5.0]
+    k_sigma: [1.0, 1.0, 1.0, 1.0, 1.0]
     # gamma_i: adaptation rates of c_hat_i in (43)
     gamma: [0.1, 0.1, 0.1, 0.1, 0.1]
     # beta_i: weights of the robust terms of (38)
@@ -61,7 +61,7 @@ controller:
     # bound eta, the forward speed and the lateral acceleration of the reference
     bound_references: true
     # estimate one alpha for the rotationally symmetric surface (W_hat = [a, a]) instead of the two entries of W_hat separately
-    surface_isotropic: true
+    surface_isotropic: false
     # estimate the surface from the measured force direction instead of (41)
     surface_from_force: true
     # integral action on the force error along the estimated normal

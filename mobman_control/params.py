@@ -65,7 +65,7 @@ SCHEMA = (
          'K_u1: integral gains on the arm velocity error of (30) (not given in the paper)',
          paper=(1.0, 1.0)),
     # Dynamic loop (38).
-    Spec('k_sigma', 'double[5]', (30.0, 8.0, 5.0, 5.0, 5.0), 0.0, 1e4,
+    Spec('k_sigma', 'double[5]', (1.0, 1.0, 1.0, 1.0, 1.0), 0.0, 1e4,
          'K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3',
          paper=(1.0, 1.0, 1.0, 1.0, 1.0)),
     Spec('gamma', 'double[5]', (0.1,) * 5, 0.0, 1e3,
@@ -122,7 +122,7 @@ SCHEMA = (
     Spec('bound_references', 'bool', True,
          description='bound eta, the forward speed and the lateral acceleration of the '
          'reference', paper=False),
-    Spec('surface_isotropic', 'bool', True,
+    Spec('surface_isotropic', 'bool', False,
          description='estimate one alpha for the rotationally symmetric surface '
          '(W_hat = [a, a]) instead of the two entries of W_hat separately', paper=False),
     Spec('surface_from_force', 'bool', True,
