@@ -12,15 +12,42 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Draw the labelled top and side views of the robot (docs/img/model.png).
+"""
+Draw the labelled top and side views of the robot (docs/img/model.png).
 
 Run ``python -m mobman_sim.model_figure docs/img/model.png``.
 """
 
 import sys
 
+from mobman_sim.robot_description import link_inertias, platform_layout
 from mobman_sim.scenario import load_scenario, paper_scenario_path
 from mobman_sim.surface import Surface
+
+
+def robot_com(robot, theta3):
+    """
+    Return the whole robot's (mass, x, z) at the nominal arm pose.
+
+    Nominal pose: theta1 = theta2 = pi/2, so the stroke points straight down
+    from the shoulder. ``x`` is ahead of the axle centre, ``z`` above the
+    ground (m).
+    """
+    r = robot
+    parts = [(m, x, r.wheel_radius + z) for _, m, (x, _y, z) in platform_layout(r)]
+    shoulder = r.arm_base_height + 2 * r.l1
+    arm = link_inertias(r)
+    # Distance of each arm COM from the shoulder down the stroke.
+    down = {'arm_link_2': arm['arm_link_2'][1][2],
+            'arm_link_3': 2 * r.l2 + theta3 + arm['arm_link_3'][1][2],
+            'tool': 2 * r.l2 + theta3 + arm['tool'][1][2]}
+    parts.append((arm['arm_link_1'][0], r.arm_offset,
+                  r.arm_base_height + arm['arm_link_1'][1][2]))
+    for link, depth in down.items():
+        parts.append((arm[link][0], r.arm_offset, shoulder - depth))
+    mass = sum(p[0] for p in parts)
+    return (mass, sum(p[0] * p[1] for p in parts) / mass,
+            sum(p[0] * p[2] for p in parts) / mass)
 
 
 def draw(scenario, path):
@@ -31,6 +58,7 @@ def draw(scenario, path):
     import matplotlib.pyplot as plt
 
     r = scenario.robot
+    _, com_x, com_z = robot_com(r, scenario.initial.theta3)
     fig, (top, side) = plt.subplots(1, 2, figsize=(13, 6.2))
     # Top view, base frame: x forward (up the page is +x), y left.
     rect = mp.Rectangle((-r.chassis_width / 2, -r.chassis_rear), r.chassis_width,
@@ -49,7 +77,10 @@ def draw(scenario, path):
                              label='support polygon (wheels + front casters)'))
     top.plot([0], [0], 'k+', ms=14)
     top.add_patch(mp.Circle((0, r.arm_offset), 0.05, fc='tab:blue'))
-    top.plot([0], [0.287], 'rx', ms=10, mew=2, label='robot COM (nominal pose)')
+    top.plot([0], [com_x], 'rx', ms=10, mew=2,
+             label='robot COM, nominal pose (%.3f m ahead, %.2f m up)' % (com_x, com_z))
+    top.plot([0], [r.chassis_com_x], 'm^', ms=8,
+             label='chassis COM (counterweighted, x = %.2f m)' % r.chassis_com_x)
     top.annotate('axle centre (x, y)', (0, 0), (0.25, -0.35), arrowprops={'arrowstyle': '->'})
     top.annotate('theta1 axis, d = %.2f m' % r.arm_offset, (0, r.arm_offset), (0.15, 0.7),
                  arrowprops={'arrowstyle': '->'})
@@ -58,19 +89,19 @@ def draw(scenario, path):
                  arrowprops={'arrowstyle': '->'})
     top.annotate('rear outriggers (%.1f, +-%.1f),\n%.0f mm clear'
                  % (r.rear_caster_x, r.rear_caster_y, 1e3 * r.rear_caster_clearance),
-                 (-r.rear_caster_y, r.rear_caster_x), (0.3, -0.95),
+                 (-r.rear_caster_y, r.rear_caster_x), (0.3, -1.02),
                  arrowprops={'arrowstyle': '->'})
     top.annotate('wheel r = %.1f m at y = +-%.1f m' % (r.wheel_radius, r.half_axle),
                  (-r.half_axle, 0.3), (-0.1, -0.75), arrowprops={'arrowstyle': '->'})
     top.arrow(-0.9, 0.9, 0.0, 0.3, width=0.01, color='k')
     top.text(-0.7, 1.25, 'forward', fontsize=9)
     top.set_xlim(1.1, -1.1)
-    top.set_ylim(-1.1, 1.4)
+    top.set_ylim(-1.5, 1.4)
     top.set_aspect('equal')
     top.set_xlabel('y (left) [m]')
     top.set_ylabel('x (forward) [m]')
     top.set_title('Top view (base frame)')
-    top.legend(loc='upper left', fontsize=7.5)
+    top.legend(loc='lower left', fontsize=7.5)
 
     # Side view at the nominal pose; forward to the right; z up from the ground.
     z_ax = r.wheel_radius
@@ -108,7 +139,8 @@ def draw(scenario, path):
     side.plot(xs, [surf.height(rho0 - (x - d), 0.0) for x in xs], 'tab:green', lw=2,
               label='surface (alpha %.3g, c %.4g), kind %s' % (surf.alpha, surf.c, surf.kind))
     side.plot([-1, 1.8], [0, 0], 'k', lw=1)
-    side.plot([0.287], [0.69], 'rx', ms=10, mew=2)
+    side.plot([com_x], [com_z], 'rx', ms=10, mew=2)
+    side.plot([r.chassis_com_x], [z_ax], 'm^', ms=8)
     side.set_xlim(-0.9, 2.9)
     side.set_ylim(-0.1, 2.6)
     side.set_aspect('equal')
