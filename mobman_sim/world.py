@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The simulated world: the robot, the ground and the work surface in PyBullet.
+"""
+The simulated world: the robot, the ground and the work surface in PyBullet.
 
 Usage::
 
@@ -47,10 +48,27 @@ CASTER_LINKS = ('caster_front_left_link', 'caster_front_right_link',
                 'caster_rear_left_link', 'caster_rear_right_link')
 TOOL_LINK = 'tip_ft_sensor'
 
+_HALF_PI = 0.5 * math.pi
+_TWO_PI = 2.0 * math.pi
+# The per-tick PyBullet calls, bound once (the tick is a hot loop; see the
+# "Cost" section of docs/model.md). physicsClientId is passed positionally.
+_get_base_pose = pb.getBasePositionAndOrientation
+_get_base_velocity = pb.getBaseVelocity
+_get_joint_states = pb.getJointStates
+_set_motors = pb.setJointMotorControlArray
+_apply_force = pb.applyExternalForce
+_step_simulation = pb.stepSimulation
+_TORQUE_CONTROL = pb.TORQUE_CONTROL
+_WORLD_FRAME = pb.WORLD_FRAME
+_from_iter = np.fromiter
+_new_object = object.__new__
+_set_attribute = object.__setattr__
+
 
 @dataclass(frozen=True)
 class WorldState:
-    """What the robot's own sensors give at time ``t`` (fresh arrays per call).
+    """
+    What the robot's own sensors give at time ``t`` (fresh arrays per call).
 
     ``q``, ``q_dot``: paper coordinates (6); ``wheel_angles``, ``wheel_rates``
     [left, right]; ``applied_efforts`` (5) the saturated efforts of the last
@@ -71,7 +89,8 @@ class WorldState:
 
 @dataclass(frozen=True)
 class GroundTruth:
-    """What only the simulator knows, for tests and plots (world frame, SI).
+    """
+    What only the simulator knows, for tests and plots (world frame, SI).
 
     ``normal_force``: total tip-surface normal force (>= 0);
     ``contact_force``: the contact force on the tip (3);
@@ -100,10 +119,6 @@ class GroundTruth:
     caster_loads: np.ndarray
 
 
-def _wrap(a):
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
 class World:
     """One PyBullet world (its own DIRECT client) built from a Scenario."""
 
@@ -115,6 +130,11 @@ class World:
         self._limits = np.array(scenario.effort_limits.as_list(), dtype=float)
         self._limit_list = [float(v) for v in self._limits]
         self._neg_limit_list = [-v for v in self._limit_list]
+        self._clip = tuple(zip(self._neg_limit_list, self._limit_list))
+        d = scenario.disturbance
+        # (amplitude, frequency) of the base disturbance, None when off.
+        self._disturbance = ((d.amplitude, d.frequency)
+                             if d.enabled and d.amplitude > 0.0 else None)
         self._cid = pb.connect(pb.DIRECT)
         self._closed = False
         try:
@@ -156,7 +176,7 @@ class World:
             self.joint_index[info[1].decode()] = j
             self.link_index[info[12].decode()] = j
         self._effort_idx = [self.joint_index[n] for n in EFFORT_JOINTS]
-        self._read_idx = self._effort_idx + [self.joint_index[SENSOR_JOINT]]
+        self._read_idx = tuple(self._effort_idx + [self.joint_index[SENSOR_JOINT]])
         self._tool = self.link_index[TOOL_LINK]
         self._wheels = [self.link_index[n] for n in WHEEL_LINKS]
         self._casters = [self.link_index[n] for n in CASTER_LINKS]
@@ -234,38 +254,46 @@ class World:
         self._applied = [0.0] * 5
         self._theta = None
         self._read()
-        self._sensor = (0.0,) * 6
+        # The sensor reads zero before the first step (the paper's lambda(0)).
+        self._row = self._row[:16] + (0.0,) * 6
 
     def apply_efforts(self, tau):
-        """Set the efforts for the next step; return them as saturated.
+        """
+        Set the efforts for the next step; return them as saturated.
 
         ``tau = [tau_l, tau_r, tau_1, tau_2, tau_3]`` (N m, N m, N m, N m, N).
         Each is clipped to the world's physical limit and held for the
         following ``step()`` calls until changed.
         """
-        try:
-            vals = [float(v) for v in tau]
-        except TypeError:
-            raise ValueError('efforts must be 5 finite numbers, got %r' % (tau,))
-        if len(vals) != 5 or not all(math.isfinite(v) for v in vals):
-            raise ValueError('efforts must be 5 finite numbers, got %r' % (tau,))
-        lim = self._limit_list
+        if type(tau) is np.ndarray and tau.dtype == np.float64 and tau.shape == (5,):
+            vals = tau.tolist()     # the same Python floats as float(v), faster
+        else:
+            try:
+                vals = [float(v) for v in tau]
+            except TypeError:
+                raise ValueError('efforts must be 5 finite numbers, got %r' % (tau,))
+            if len(vals) != 5:
+                raise ValueError('efforts must be 5 finite numbers, got %r' % (tau,))
+        # A sum of five finite numbers is finite unless it overflows; only
+        # then (or with a NaN or inf among them) check one by one.
+        if not math.isfinite(vals[0] + vals[1] + vals[2] + vals[3] + vals[4]):
+            if not all(math.isfinite(v) for v in vals):
+                raise ValueError('efforts must be 5 finite numbers, got %r' % (tau,))
         self._applied = [lo if v < lo else hi if v > hi else v
-                         for v, lo, hi in zip(vals, self._neg_limit_list, lim)]
+                         for v, (lo, hi) in zip(vals, self._clip)]
         return np.array(self._applied)
 
     def step(self):
         """Advance one dt with the current efforts and the base disturbance."""
-        cid = self._cid
-        pb.setJointMotorControlArray(self.robot_id, self._effort_idx, pb.TORQUE_CONTROL,
-                                     forces=self._applied, physicsClientId=cid)
-        d = self.scenario.disturbance
-        if d.enabled and d.amplitude > 0.0:
-            w = d.frequency * self._t
-            pb.applyExternalForce(self.robot_id, -1,
-                                  [d.amplitude * math.sin(w), d.amplitude * math.cos(w), 0.0],
-                                  self._axle, pb.WORLD_FRAME, physicsClientId=cid)
-        pb.stepSimulation(physicsClientId=cid)
+        cid, rid = self._cid, self.robot_id
+        _set_motors(rid, self._effort_idx, _TORQUE_CONTROL, forces=self._applied,
+                    physicsClientId=cid)
+        if self._disturbance is not None:
+            amplitude, frequency = self._disturbance
+            w = frequency * self._t
+            _apply_force(rid, -1, [amplitude * math.sin(w), amplitude * math.cos(w), 0.0],
+                         self._axle, _WORLD_FRAME, cid)
+        _step_simulation(cid)
         self._steps += 1
         self._t = self._steps * self._dt
         self._read()
@@ -281,10 +309,16 @@ class World:
 
     def state(self):
         """Return the current WorldState."""
-        a = np.array(self._raw + self._sensor + tuple(self._applied))
-        return WorldState(t=self._t, q=a[0:6], q_dot=a[6:12], wheel_angles=a[12:14],
-                          wheel_rates=a[14:16], applied_efforts=a[22:27],
-                          sensor_force=a[16:19], sensor_torque=a[19:22])
+        a = _from_iter(self._row + tuple(self._applied), float, 27)
+        # The frozen dataclass's __init__ sets its eight fields one by one
+        # through object.__setattr__; filling __dict__ at once gives the same
+        # object (same type, fields, equality) at a third of the cost.
+        st = _new_object(WorldState)
+        _set_attribute(st, '__dict__', {
+            't': self._t, 'q': a[0:6], 'q_dot': a[6:12], 'wheel_angles': a[12:14],
+            'wheel_rates': a[14:16], 'applied_efforts': a[22:27],
+            'sensor_force': a[16:19], 'sensor_torque': a[19:22]})
+        return st
 
     def ground_truth(self):
         """Return the GroundTruth of the current state."""
@@ -380,36 +414,37 @@ class World:
 
     def _read(self):
         cid, rid = self._cid, self.robot_id
-        pos, orn = pb.getBasePositionAndOrientation(rid, physicsClientId=cid)
-        lin, ang = pb.getBaseVelocity(rid, physicsClientId=cid)
+        pos, orn = _get_base_pose(rid, cid)
+        lin, ang = _get_base_velocity(rid, cid)
         qx, qy, qz, qw = orn
         # Rotation of the COM offset (base x axis) and the yaw of the base.
         r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
         r10 = 2.0 * (qx * qy + qz * qw)
         r20 = 2.0 * (qx * qz - qy * qw)
         ox = self._com_offset[0]
-        off = (r00 * ox, r10 * ox, r20 * ox)
-        ax, ay, az = pos[0] - off[0], pos[1] - off[1], pos[2] - off[2]
+        o0, o1, o2 = r00 * ox, r10 * ox, r20 * ox
+        ax, ay, az = pos[0] - o0, pos[1] - o1, pos[2] - o2
         self._axle = [ax, ay, az]
         wx, wy, wz = ang
         # v_axle = v_com + w x (axle - com) = v_com - w x off
-        vx = lin[0] - (wy * off[2] - wz * off[1])
-        vy = lin[1] - (wz * off[0] - wx * off[2])
-        raw = math.atan2(r10, r00) - math.pi / 2
+        vx = lin[0] - (wy * o2 - wz * o1)
+        vy = lin[1] - (wz * o0 - wx * o2)
+        raw = math.atan2(r10, r00) - _HALF_PI
         prev = self._theta
         if prev is None:
             prev = self.scenario.initial.theta
-        theta = prev + _wrap(raw - prev)
+        theta = prev + ((raw - prev + math.pi) % _TWO_PI - math.pi)    # unwrapped
         self._theta = theta
-        js = pb.getJointStates(rid, self._read_idx, physicsClientId=cid)
-        j0, j1, j2, j3, j4, j5 = js
-        self._raw = (ax, ay, theta, j2[0], j3[0], j4[0],
-                     vx, vy, wz, j2[1], j3[1], j4[1],
-                     j0[0], j1[0], j0[1], j1[1])
+        j0, j1, j2, j3, j4, j5 = _get_joint_states(rid, self._read_idx, cid)
         f = j5[2]
         # PyBullet reports the wrench the sensor applies to the tool at the
         # tool's COM; the sensor sees the opposite, taken about its origin:
         # M_origin = M_com + r_com x F with r_com = (0, 0, cz).
         fx, fy, fz = -f[0], -f[1], -f[2]
         cz = self._tool_com_z
-        self._sensor = (fx, fy, fz, -f[3] - cz * fy, -f[4] + cz * fx, -f[5])
+        # q, q_dot, wheel angles and rates, sensor force and torque: the
+        # first 22 values of state()'s array (the applied efforts follow).
+        self._row = (ax, ay, theta, j2[0], j3[0], j4[0],
+                     vx, vy, wz, j2[1], j3[1], j4[1],
+                     j0[0], j1[0], j0[1], j1[1],
+                     fx, fy, fz, -f[3] - cz * fy, -f[4] + cz * fx, -f[5])

@@ -18,9 +18,10 @@ import hashlib
 import math
 import struct
 
+from mobman_sim.model_figure import robot_com
 from mobman_sim.robot_description import platform_layout
 from mobman_sim.scenario import load_scenario, paper_scenario_path
-from mobman_sim.world import World
+from mobman_sim.world import World, WorldState
 import numpy as np
 import pybullet as pb
 import pytest
@@ -154,6 +155,20 @@ def test_efforts_saturate_at_the_physical_limits():
             w.apply_efforts([0.0, 0.0, float('nan'), 0.0, 0.0])
         with pytest.raises(ValueError):
             w.apply_efforts([0.0, 0.0, 0.0])
+        with pytest.raises(ValueError):
+            w.apply_efforts(np.array([0.0, float('inf'), 0.0, 0.0, 0.0]))
+        with pytest.raises(ValueError):
+            w.apply_efforts(np.zeros(4))
+        # Finite values whose sum overflows are still accepted, then clipped.
+        np.testing.assert_array_equal(w.apply_efforts(np.array([1e308, 1e308, 0, 0, -1e308])),
+                                      [20.0, 20.0, 0.0, 0.0, -50.0])
+        np.testing.assert_array_equal(w.apply_efforts(np.array([1, 2, 3, 4, 5])),
+                                      [1.0, 2.0, 3.0, 4.0, 5.0])
+        # State arrays are fresh on every call.
+        s1, s2 = w.state(), w.state()
+        s1.q[0] += 1.0
+        assert s2.q[0] == s1.q[0] - 1.0
+        assert repr(s2).startswith('WorldState(t=')
 
 
 def test_default_motors_are_off():
@@ -327,7 +342,8 @@ def fingerprint_efforts(k):
             5.0 + 3.0 * math.sin(0.02 * k)]
 
 
-def test_states_match_the_recorded_fingerprint_bit_for_bit():
+@pytest.mark.parametrize('as_array', [False, True])
+def test_states_match_the_recorded_fingerprint_bit_for_bit(as_array):
     h = hashlib.sha256()
     with World(scenario()) as w:
         for k in range(3000):
@@ -336,9 +352,11 @@ def test_states_match_the_recorded_fingerprint_bit_for_bit():
                       s.sensor_force, s.sensor_torque):
                 h.update(a.tobytes())
             h.update(struct.pack('<d', s.t))
-            w.apply_efforts(fingerprint_efforts(k))
+            u = fingerprint_efforts(k)
+            w.apply_efforts(np.array(u) if as_array else u)
             w.step()
         s = w.state()
+    assert isinstance(s, WorldState) and isinstance(s.q, np.ndarray)
     assert np.linalg.norm(s.sensor_force) > 1.0  # the tool is in contact
     assert [float(v).hex() for v in s.q] == FINGERPRINT_Q
     assert h.hexdigest() == FINGERPRINT
@@ -370,6 +388,27 @@ def test_wheel_loads_and_tilt_at_rest():
         # The rear outriggers clear the ground at rest.
         np.testing.assert_array_equal(g.caster_loads[2:], [0.0, 0.0])
         assert abs(g.roll) < 1e-3 and abs(g.pitch) < 1e-3
+
+
+def test_robot_com_of_the_figure_is_the_simulated_one():
+    sc = scenario()
+    with World(sc) as w:
+        cid, rid = w.client_id, w.robot_id
+        mass = pb.getDynamicsInfo(rid, -1, physicsClientId=cid)[0]
+        moment = mass * np.array(pb.getBasePositionAndOrientation(rid, physicsClientId=cid)[0])
+        for j in range(pb.getNumJoints(rid, physicsClientId=cid)):
+            m = pb.getDynamicsInfo(rid, j, physicsClientId=cid)[0]
+            com = pb.getLinkState(rid, j, computeForwardKinematics=1, physicsClientId=cid)[0]
+            mass += m
+            moment += m * np.array(com)
+        com = moment / mass
+        s = w.state()
+    # theta = pi/2 at t = 0: forward is -x.
+    ahead = -(com[0] - s.q[0])
+    assert (mass, ahead, com[2]) == pytest.approx(robot_com(sc.robot, sc.initial.theta3),
+                                                  abs=1e-9)
+    # The counterweighted chassis puts the robot's COM within 0.1 m of the axle.
+    assert 0.0 < ahead < 0.1
 
 
 def test_disturbance_is_the_papers_force():
