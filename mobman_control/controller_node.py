@@ -254,6 +254,11 @@ class ControllerNode(Node):
 
     def _cycle(self, ns, js, odom, wrench):
         """Run one control cycle on a paired state (stamp ``ns``)."""
+        if self._cmd_pub.get_subscription_count() == 0:
+            # Nobody would get the answer (a simulator in lockstep sends the state
+            # again until one arrives): leave this stamp unanswered.
+            self._set_status(_WARN, 'no subscriber on effort_commands yet')
+            return
         if self._last_ns is not None and ns <= self._last_ns:
             if ns == self._last_ns:
                 return                      # a repeated state: already answered
@@ -274,8 +279,9 @@ class ControllerNode(Node):
             pos, vel = js.position, js.velocity
             f = wrench.wrench.force
             try:
-                meas = from_sensors(stamp_seconds(ns), (p.x, p.y, o.x, o.y, o.z, o.w),
-                                    (tw.linear.x, tw.linear.y, tw.angular.z),
+                lin, ang = tw.linear, tw.angular
+                meas = from_sensors(stamp_seconds(ns), (p.x, p.y, p.z, o.x, o.y, o.z, o.w),
+                                    (lin.x, lin.y, lin.z, ang.x, ang.y, ang.z),
                                     [pos[i] for i in idx], [vel[i] for i in idx],
                                     (f.x, f.y, f.z), self.tool_mass)
             except MeasurementError as exc:
@@ -390,15 +396,30 @@ class ControllerNode(Node):
         return self.law.config
 
 
+def make_executor():
+    """Return the EventsExecutor of rclpy (lower latency), or a SingleThreadedExecutor."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        return rclpy.executors.SingleThreadedExecutor()
+    return EventsExecutor()
+
+
+def spin(executor):
+    """Spin until shutdown; a loop of spin_once, since EventsExecutor.spin ignores SIGINT."""
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)
+
+
 def main(args=None):
     """Run the controller node until shutdown."""
     rclpy.init(args=args)
     node = None
     try:
         node = ControllerNode()
-        executor = rclpy.executors.SingleThreadedExecutor()
+        executor = make_executor()
         executor.add_node(node)
-        executor.spin()
+        spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -1,0 +1,378 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The simulator node: the PyBullet World behind ROS 2 topics.
+
+Publishes ``/clock`` (sim time), ``~/joint_states``, ``~/odom`` and
+``~/wrench`` stamped with sim time, from ``mobman_sim.sensors.read_sensors``
+(the numbers the in-process runner gives the law). Subscribes
+``~/effort_commands`` (std_msgs/Float64MultiArray, one effort per joint in
+the order of the ``joints`` parameter). ``~/reset`` (std_srvs/Trigger) puts
+the world back to its initial state.
+
+Modes (parameter ``mode``):
+
+* ``lockstep``: publish the state of step k, wait for one command, apply it,
+  step once, publish step k+1. Nothing runs until a controller is
+  connected, so the run is deterministic. If no command comes within
+  ``lockstep_timeout`` (wall s), the world steps with the held (or zero)
+  efforts and the timeout is counted.
+* ``realtime``: step on a wall-clock timer at the scenario's dt with the
+  latest command.
+
+A command with a non-finite value or the wrong length is refused (counted,
+throttled log); the last valid one is held for at most ``command_timeout``
+(sim s; 0 holds it forever), then the efforts are zero.
+"""
+
+import math
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import KeyValue
+from geometry_msgs.msg import WrenchStamped
+from mobman_control.ros_params import package_file
+from mobman_sim.scenario import load_scenario
+from mobman_sim.sensors import read_sensors
+from mobman_sim.world import EFFORT_JOINTS
+from mobman_sim.world import World
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import FloatingPointRange
+from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import SetParametersResult
+import rclpy
+from rclpy.clock import Clock
+from rclpy.clock import ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.qos import ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+
+MODES = ('lockstep', 'realtime')
+
+
+def seconds_to_stamp(t, stamp):
+    """Write sim time ``t`` (s) into a builtin_interfaces/Time, to the nanosecond."""
+    ns = int(round(t * 1e9))
+    stamp.sec, stamp.nanosec = divmod(ns, 1_000_000_000)
+    return stamp
+
+
+def _range(lo, hi):
+    return [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]
+
+
+class SimNode(Node):
+    """Steps a World and publishes what its sensors read."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, build the World and the topics, start the chosen mode."""
+        super().__init__('sim', **kwargs)
+        self._declare_parameters()
+        get = self.get_parameter
+        self.mode = get('mode').value
+        if self.mode not in MODES:
+            raise ValueError(f'mode: expected one of {", ".join(MODES)}, got {self.mode!r}')
+        joints = tuple(get('joints').value)
+        if sorted(joints) != sorted(EFFORT_JOINTS):
+            raise ValueError(f'joints: expected an order of {", ".join(EFFORT_JOINTS)}, '
+                             f'got {list(joints)}')
+        self.joints = joints
+        # command index i drives world effort _perm[i]
+        self._perm = [EFFORT_JOINTS.index(n) for n in joints]
+        self.scenario_path = get('scenario').value
+        self.scenario = load_scenario(self.scenario_path)
+        self.world = World(self.scenario)
+        self.dt = self.world.dt
+        self.command_timeout = get('command_timeout').value
+        self.lockstep_timeout = get('lockstep_timeout').value
+        self.add_on_set_parameters_callback(self._on_set)
+
+        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', qos)
+        self._js_pub = self.create_publisher(JointState, '~/joint_states', qos)
+        self._odom_pub = self.create_publisher(Odometry, '~/odom', qos)
+        self._wrench_pub = self.create_publisher(WrenchStamped, '~/wrench', qos)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(Float64MultiArray, '~/effort_commands', self._on_command,
+                                 qos)
+        self.create_service(Trigger, '~/reset', self._on_reset)
+
+        self._clock_msg = ClockMsg()
+        self._js = JointState()
+        self._odom = Odometry()
+        self._odom.header.frame_id = get('odom_frame').value
+        self._odom.child_frame_id = get('base_frame').value
+        self._wrench = WrenchStamped()
+        self._wrench.header.frame_id = get('sensor_frame').value
+
+        self.counters = {'steps': 0, 'commands': 0, 'refused_non_finite': 0,
+                         'refused_length': 0, 'lockstep_timeouts': 0,
+                         'command_timeouts': 0}
+        self._reset_command()
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._waiting = False          # lockstep: state published, command awaited
+        self._started = False
+        self._published_at = 0.0
+        self._republished_at = 0.0
+        self._refuse_log_at = -math.inf
+        self._publish_state()
+        if self.mode == 'lockstep':
+            self.create_timer(0.02, self._lockstep_watch, clock=self._wall)
+        else:
+            self.create_timer(self.dt, self._realtime_tick, clock=self._wall)
+        self.create_timer(1.0, self._publish_diagnostics, clock=self._wall)
+        self.get_logger().info(
+            f'sim ready: {self.mode}, scenario {self.scenario_path}, dt {self.dt} s')
+
+    # -- parameters ----------------------------------------------------------
+    def _declare_parameters(self):
+        ro = {'read_only': True}
+        self.declare_parameter('scenario', package_file('config', 'scenarios', 'paper.yaml'),
+                               ParameterDescriptor(description='scenario YAML file', **ro))
+        self.declare_parameter('mode', 'lockstep', ParameterDescriptor(
+            description='lockstep: one physics step per command for the state just '
+                        'published; realtime: step on a wall-clock timer at dt',
+            additional_constraints='one of: lockstep, realtime', **ro))
+        self.declare_parameter('command_timeout', 0.05, ParameterDescriptor(
+            description='hold the last valid command at most this long (sim s), then zero '
+                        'efforts; 0 holds it forever', floating_point_range=_range(0.0, 60.0)))
+        self.declare_parameter('lockstep_timeout', 1.0, ParameterDescriptor(
+            description='lockstep: step without a command after waiting this long (wall s); '
+                        '0 waits forever', floating_point_range=_range(0.0, 3600.0)))
+        self.declare_parameter('joints', list(EFFORT_JOINTS), ParameterDescriptor(
+            description='joint names in the order of the values of ~/effort_commands', **ro))
+        self.declare_parameter('odom_frame', 'odom', ParameterDescriptor(
+            description='frame_id of ~/odom', **ro))
+        self.declare_parameter('base_frame', 'base_link', ParameterDescriptor(
+            description='child_frame_id of ~/odom (the axle-centre frame, x forward)', **ro))
+        self.declare_parameter('sensor_frame', 'tip_ft_sensor', ParameterDescriptor(
+            description='frame_id of ~/wrench', **ro))
+
+    def _on_set(self, parameters):
+        for p in parameters:
+            if p.name == 'command_timeout':
+                self.command_timeout = p.value
+            elif p.name == 'lockstep_timeout':
+                self.lockstep_timeout = p.value
+        return SetParametersResult(successful=True)
+
+    # -- commands ------------------------------------------------------------
+    def _reset_command(self):
+        self._held = [0.0] * 5           # world order
+        self._held_at = None             # sim time of the last valid command
+        self._fresh = False              # realtime: a command came since the last step
+
+    def _parse(self, data):
+        """Return the efforts in world order, or None if the command is refused."""
+        n = len(self.joints)
+        if len(data) != n:
+            self._refuse('refused_length', f'{len(data)} values, expected {n} '
+                         f'({", ".join(self.joints)})')
+            return None
+        values = [float(v) for v in data]
+        if not all(math.isfinite(v) for v in values):
+            self._refuse('refused_non_finite', f'non-finite value in {values}')
+            return None
+        out = [0.0] * 5
+        for i, v in zip(self._perm, values):
+            out[i] = v
+        return out
+
+    def _refuse(self, counter, why):
+        self.counters[counter] += 1
+        now = time.monotonic()
+        if now - self._refuse_log_at >= 1.0:
+            self._refuse_log_at = now
+            self.get_logger().warning(
+                f'effort command refused: {why} (refused so far: non-finite '
+                f'{self.counters["refused_non_finite"]}, length '
+                f'{self.counters["refused_length"]})')
+
+    def _on_command(self, msg):
+        tau = self._parse(msg.data)
+        if tau is not None:
+            self.counters['commands'] += 1
+            self._held = tau
+            self._held_at = self.world.t
+            self._fresh = True
+        if self.mode == 'lockstep' and self._waiting:
+            self._advance()
+
+    def _efforts(self):
+        """Return the efforts for the next step: the held command, or zero if too old."""
+        if self._held_at is None:
+            return [0.0] * 5
+        age = self.world.t - self._held_at
+        if self.command_timeout > 0.0 and age > self.command_timeout + 1e-12:
+            if any(v != 0.0 for v in self._held):
+                self.counters['command_timeouts'] += 1
+                self.get_logger().warning(
+                    f'no valid effort command for {age:.3f} s (command_timeout '
+                    f'{self.command_timeout} s): zero efforts')
+                self._held = [0.0] * 5
+            return self._held
+        return self._held
+
+    # -- stepping ------------------------------------------------------------
+    def _advance(self):
+        """Apply the efforts, step the world once and publish the new state."""
+        self.world.apply_efforts(self._efforts())
+        self.world.step()
+        self.counters['steps'] += 1
+        self._fresh = False
+        self._waiting = False
+        self._publish_state()
+
+    def _lockstep_watch(self):
+        now = self._wall.now().nanoseconds * 1e-9
+        if not self._started:
+            if self._connected():
+                self._started = True
+                self.get_logger().info('controller connected: lockstep running')
+                self._publish_state()
+            return
+        if not self._waiting:
+            return
+        if self.lockstep_timeout > 0.0 and now - self._published_at > self.lockstep_timeout:
+            self.counters['lockstep_timeouts'] += 1
+            self.get_logger().warning(
+                f'lockstep: no command for {now - self._published_at:.3f} s: stepping '
+                'with the held efforts', throttle_duration_sec=1.0)
+            self._advance()
+        elif now - self._republished_at > 0.1:
+            # The state may have gone out before the controller matched: send it again
+            # (same stamp; a controller answers each stamp once).
+            self._republished_at = now
+            self._send()
+
+    def _connected(self):
+        return (self._js_pub.get_subscription_count() > 0
+                and self._odom_pub.get_subscription_count() > 0
+                and self._wrench_pub.get_subscription_count() > 0
+                and self.count_publishers(self._command_topic()) > 0)
+
+    def _command_topic(self):
+        return self.resolve_topic_name('~/effort_commands')
+
+    def _realtime_tick(self):
+        self._advance()
+
+    # -- output --------------------------------------------------------------
+    def _publish_state(self):
+        """Fill the state messages from the sensors and publish them (if running)."""
+        r = read_sensors(self.world)
+        js, odom, wrench = self._js, self._odom, self._wrench
+        stamp = seconds_to_stamp(r.t, self._clock_msg.clock)
+        js.header.stamp = stamp
+        odom.header.stamp = stamp
+        wrench.header.stamp = stamp
+        js.name = list(r.joint_names)
+        js.position = list(r.joint_positions)
+        js.velocity = list(r.joint_velocities)
+        js.effort = list(r.joint_efforts)
+        pose = odom.pose.pose
+        (pose.position.x, pose.position.y, pose.position.z, pose.orientation.x,
+         pose.orientation.y, pose.orientation.z, pose.orientation.w) = r.base_pose
+        tw = odom.twist.twist
+        (tw.linear.x, tw.linear.y, tw.linear.z,
+         tw.angular.x, tw.angular.y, tw.angular.z) = r.base_twist
+        w = wrench.wrench
+        w.force.x, w.force.y, w.force.z = r.wrench_force
+        w.torque.x, w.torque.y, w.torque.z = r.wrench_torque
+        if self.mode == 'realtime' or self._started:
+            self._send()
+            self._waiting = self.mode == 'lockstep'
+
+    def _send(self):
+        now = self._wall.now().nanoseconds * 1e-9
+        if not self._waiting:
+            self._published_at = now
+        self._republished_at = now
+        self._clock_pub.publish(self._clock_msg)
+        self._js_pub.publish(self._js)
+        self._odom_pub.publish(self._odom)
+        self._wrench_pub.publish(self._wrench)
+
+    def _publish_diagnostics(self):
+        c = self.counters
+        bad = c['refused_non_finite'] + c['refused_length'] + c['lockstep_timeouts']
+        level = DiagnosticStatus.WARN if bad else DiagnosticStatus.OK
+        if self.mode == 'lockstep' and not self._started:
+            message = 'waiting for a controller'
+        else:
+            message = f'{self.mode}, t = {self.world.t:.3f} s'
+        status = DiagnosticStatus(level=level, name=f'{self.get_name()}: simulator',
+                                  message=message, hardware_id=self.get_fully_qualified_name())
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in c.items()]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self._clock_msg.clock
+        self._diag_pub.publish(msg)
+
+    def _on_reset(self, request, response):
+        self.world.reset()
+        self._reset_command()
+        self._waiting = False
+        self._publish_state()
+        response.success = True
+        response.message = 'world reset to the initial state (t = 0)'
+        self.get_logger().info(response.message)
+        return response
+
+    def destroy_node(self):
+        """Close the World, then destroy the node."""
+        self.world.close()
+        return super().destroy_node()
+
+
+def make_executor():
+    """Return the EventsExecutor of rclpy (lower latency), or a SingleThreadedExecutor."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        return rclpy.executors.SingleThreadedExecutor()
+    return EventsExecutor()
+
+
+def spin(executor):
+    """Spin until shutdown; a loop of spin_once, since EventsExecutor.spin ignores SIGINT."""
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)
+
+
+def main(args=None):
+    """Run the simulator node until shutdown."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SimNode()
+        executor = make_executor()
+        executor.add_node(node)
+        spin(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

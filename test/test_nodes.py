@@ -1,0 +1,359 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The simulator and controller nodes: topics, watchdogs, bad input, remapping.
+
+Each test builds its own small graph in one process (nodes in one
+executor) on a domain of this module; one test runs the simulator as a
+separate process. No test waits longer than it needs to, and every wait
+has a timeout.
+"""
+
+import math
+import subprocess
+import sys
+
+from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import WrenchStamped
+from mobman_control.controller_node import ControllerNode
+from mobman_control.controller_node import StampSynchronizer
+from mobman_control.controller_node import STATE_FIELDS
+from mobman_sim.scenario import load_scenario
+from mobman_sim.scenario import paper_scenario_path
+from mobman_sim.sensors import read_sensors
+from mobman_sim.sim_node import SimNode
+from mobman_sim.world import World
+from nav_msgs.msg import Odometry
+import pytest
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from ros_fixtures import call
+from ros_fixtures import domain_id
+from ros_fixtures import executor_with
+from ros_fixtures import ros_context
+from ros_fixtures import ros_env
+from ros_fixtures import set_parameters
+from ros_fixtures import spin_for
+from ros_fixtures import spin_until
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+
+pytestmark = pytest.mark.ros
+
+SIM_REMAPS = ['--ros-args', '-r', 'joint_states:=/sim/joint_states', '-r', 'odom:=/sim/odom',
+              '-r', 'wrench:=/sim/wrench', '-r', '~/effort_commands:=/sim/effort_commands']
+
+
+@pytest.fixture(scope='module')
+def readings():
+    """Return the sensor readings of the paper scenario at t = 0."""
+    with World(load_scenario(paper_scenario_path())) as world:
+        return read_sensors(world)
+
+
+class Probe(Node):
+    """A test node: publishes fake state, records commands and diagnostics."""
+
+    def __init__(self, context, prefix='/probe', commands='/controller/effort_commands'):
+        """Publish state under ``prefix``; listen to ``commands`` and /diagnostics."""
+        super().__init__('probe', context=context)
+        self.js_pub = self.create_publisher(JointState, prefix + '/joint_states', 1)
+        self.odom_pub = self.create_publisher(Odometry, prefix + '/odom', 1)
+        self.wrench_pub = self.create_publisher(WrenchStamped, prefix + '/wrench', 1)
+        self.commands = []
+        self.diagnostics = []
+        self.create_subscription(Float64MultiArray, commands,
+                                 lambda m: self.commands.append(list(m.data)), 10)
+        self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 10)
+
+    def _on_diag(self, msg):
+        for s in msg.status:
+            if s.name.startswith('controller'):
+                self.diagnostics.append((s.level, s.message,
+                                         {kv.key: kv.value for kv in s.values}))
+
+    def publish_state(self, r, stamp=None, frame='tip_ft_sensor', names=None,
+                      positions=None, order=(0, 1, 2, 3, 4)):
+        """Publish one (joint_states, odom, wrench) set from SensorReadings ``r``."""
+        stamp = stamp or self.get_clock().now().to_msg()
+        names = names or r.joint_names
+        positions = positions or r.joint_positions
+        js = JointState(name=[names[i] for i in order],
+                        position=[positions[i] for i in order],
+                        velocity=[r.joint_velocities[i] for i in order])
+        js.header.stamp = stamp
+        odom = Odometry()
+        odom.header.stamp = stamp
+        p, o = odom.pose.pose.position, odom.pose.pose.orientation
+        p.x, p.y, p.z, o.x, o.y, o.z, o.w = r.base_pose
+        t = odom.twist.twist
+        t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z = \
+            r.base_twist
+        wrench = WrenchStamped()
+        wrench.header.stamp = stamp
+        wrench.header.frame_id = frame
+        f = wrench.wrench.force
+        f.x, f.y, f.z = r.wrench_force
+        self.js_pub.publish(js)
+        self.odom_pub.publish(odom)
+        self.wrench_pub.publish(wrench)
+
+
+def connected(*pairs):
+    """Return a predicate: every publisher has a subscriber."""
+    return lambda: all(p.get_subscription_count() > 0 for p in pairs)
+
+
+@pytest.fixture
+def controller_graph():
+    """Yield (executor, controller, probe): the controller reads /probe/* (remapped)."""
+    with ros_context(domain_id(10)) as context:
+        args = ['--ros-args', '-r', 'joint_states:=/probe/joint_states',
+                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench',
+                '-p', 'state_timeout:=0.1']
+        controller = ControllerNode(context=context, cli_args=args)
+        probe = Probe(context)
+        with executor_with(context, controller, probe) as executor:
+            assert spin_until(executor, connected(probe.js_pub, probe.odom_pub,
+                                                  probe.wrench_pub)), 'no discovery'
+            assert spin_until(executor, lambda: controller._cmd_pub.get_subscription_count())
+            yield executor, controller, probe
+
+
+def send_and_wait(executor, probe, r, **kwargs):
+    """Publish one state set; return the command that answers it."""
+    n = len(probe.commands)
+    kwargs.setdefault('stamp', probe.get_clock().now().to_msg())
+    for _ in range(20):    # again (same stamp) until discovery has finished both ways
+        probe.publish_state(r, **kwargs)
+        if spin_until(executor, lambda: len(probe.commands) > n, 0.1):
+            return probe.commands[n]
+    raise AssertionError('no command')
+
+
+def test_synchronizer_pairs_exact_stamps_only():
+    """Three topics pair on the same stamp; older incomplete stamps are dropped."""
+    sync = StampSynchronizer(3, depth=3)
+    assert sync.add(0, 10, 'a') is None
+    assert sync.add(1, 11, 'b') is None
+    assert sync.add(1, 10, 'c') is None
+    assert sync.add(2, 10, 'd') == ['a', 'c', 'd']
+    assert sync.add(0, 11, 'e') is None
+    assert sync.add(2, 11, 'f') == ['e', 'b', 'f']
+    for k in range(5):
+        sync.add(0, 100 + k, k)
+    assert sync.dropped == 2
+
+
+def test_controller_answers_remapped_state_and_publishes_state_topic(controller_graph,
+                                                                     readings):
+    """A good paired state on remapped topics gives finite, non-zero efforts and ~/state."""
+    executor, controller, probe = controller_graph
+    states = []
+    probe.create_subscription(Float64MultiArray, '/controller/state',
+                              lambda m: states.append(m), 10)
+    spin_until(executor, lambda: controller._state_pub.get_subscription_count() > 0)
+    tau = send_and_wait(executor, probe, readings)
+    assert len(tau) == 5 and all(math.isfinite(v) for v in tau)
+    assert any(v != 0.0 for v in tau)
+    assert controller.cycles == 1
+    assert spin_until(executor, lambda: states, 2.0)
+    msg = states[-1]
+    assert msg.layout.dim[0].label.split(',') == list(STATE_FIELDS)
+    assert len(msg.data) == len(STATE_FIELDS)
+    row = dict(zip(STATE_FIELDS, msg.data))
+    assert row['lambda_d'] == controller.reference.force
+    assert row['tau_l'] == tau[0]
+
+
+def test_controller_state_timeout_zeroes_efforts_and_recovers(controller_graph, readings):
+    """No state for state_timeout: zero efforts, STALE diagnostics; good data recovers."""
+    executor, controller, probe = controller_graph
+    tau = send_and_wait(executor, probe, readings)
+    assert any(v != 0.0 for v in tau)
+    n = len(probe.commands)
+    assert spin_until(executor, lambda: controller.status[0] == DiagnosticStatus.STALE, 2.0)
+    assert spin_until(executor, lambda: len(probe.commands) > n, 1.0)
+    assert probe.commands[-1] == [0.0] * 5
+    assert spin_until(executor, lambda: any(
+        d[0] == DiagnosticStatus.STALE and 'zero efforts' in d[1] for d in probe.diagnostics))
+    assert controller.refused['timeout'] == 1
+    tau = send_and_wait(executor, probe, readings)
+    assert any(v != 0.0 for v in tau)
+    assert controller.status == (DiagnosticStatus.OK, 'ok')
+
+
+def test_controller_refuses_a_stale_stamp(controller_graph, readings):
+    """A set stamped older than state_timeout gives zero efforts and says why."""
+    executor, controller, probe = controller_graph
+    old = controller.get_clock().now() - rclpy_duration(0.5)
+    assert send_and_wait(executor, probe, readings, stamp=old.to_msg()) == [0.0] * 5
+    assert controller.refused['stale'] == 1
+    assert 'stale' in controller.status[1]
+
+
+def rclpy_duration(seconds):
+    """Return an rclpy Duration of ``seconds``."""
+    from rclpy.duration import Duration
+    return Duration(nanoseconds=int(seconds * 1e9))
+
+
+@pytest.mark.parametrize('kind, kwargs, words', [
+    ('wrong_frame', {'frame': 'tool0'}, "frame 'tool0'"),
+    ('missing_joint', {'names': ('wheel_left_joint', 'wheel_right_joint', 'arm_joint_1',
+                                 'arm_joint_2', 'elbow')}, 'arm_joint_3'),
+    ('non_finite', {'positions': (0.0, 0.0, float('nan'), 1.0, 0.1)}, 'non-finite'),
+])
+def test_controller_refuses_bad_state_and_recovers(controller_graph, readings, kind, kwargs,
+                                                   words):
+    """Wrong wrench frame, a joint missing by name, NaN: zeros, counted, diagnosed."""
+    executor, controller, probe = controller_graph
+    assert send_and_wait(executor, probe, readings, **kwargs) == [0.0] * 5
+    assert controller.refused[kind] == 1
+    level, message = controller.status
+    assert level == DiagnosticStatus.ERROR and words in message, message
+    assert spin_until(executor, lambda: any(words in d[1] for d in probe.diagnostics))
+    assert controller.cycles == 0                    # the law never saw it
+    tau = send_and_wait(executor, probe, readings)
+    assert any(v != 0.0 for v in tau) and controller.cycles == 1
+
+
+def test_controller_matches_joints_by_name(controller_graph, readings):
+    """Joint states in another order (same stamp, same values) give the same efforts."""
+    executor, controller, probe = controller_graph
+    stamp = controller.get_clock().now().to_msg()
+    tau = send_and_wait(executor, probe, readings, stamp=stamp)
+    controller.law.reset()
+    controller._last_ns = None
+    order = [4, 2, 0, 3, 1]
+    tau2 = send_and_wait(executor, probe, readings, stamp=stamp, order=order)
+    assert tau2 == tau
+
+
+@pytest.fixture
+def realtime_sim():
+    """Yield (executor, sim, probe) with the sim in realtime mode, command_timeout 0.05."""
+    with ros_context(domain_id(11)) as context:
+        sim = SimNode(context=context, parameter_overrides=[
+            Parameter('mode', value='realtime'), Parameter('command_timeout', value=0.05)])
+        probe = Node('cmd_probe', context=context)
+        pub = probe.create_publisher(Float64MultiArray, '/sim/effort_commands', 1)
+        efforts = []
+        probe.create_subscription(JointState, '/sim/joint_states',
+                                  lambda m: efforts.append((m.header.stamp, list(m.effort))),
+                                  1)
+        probe.pub, probe.efforts = pub, efforts
+        with executor_with(context, sim, probe) as executor:
+            assert spin_until(executor, lambda: pub.get_subscription_count() > 0)
+            yield executor, sim, probe
+
+
+def test_sim_command_timeout_zeroes_efforts(realtime_sim):
+    """A command is held for command_timeout (sim s), then the efforts are zero."""
+    executor, sim, probe = realtime_sim
+    cmd = [1.0, 1.0, 2.0, 3.0, 4.0]
+    probe.pub.publish(Float64MultiArray(data=cmd))
+    assert spin_until(executor, lambda: sim._held_at is not None, 2.0)
+    t_cmd = sim._held_at
+    assert spin_until(executor, lambda: probe.efforts and probe.efforts[-1][1] == cmd, 2.0)
+    assert spin_until(executor, lambda: sim.counters['command_timeouts'] == 1, 3.0)
+    t_zero = sim.world.t
+    assert t_zero - t_cmd == pytest.approx(0.05, abs=0.005)
+    assert spin_until(executor, lambda: probe.efforts[-1][1] == [0.0] * 5, 2.0)
+
+
+def test_sim_refuses_bad_commands_and_holds_the_last_valid(realtime_sim):
+    """A NaN or the wrong length: refused, counted; the last valid command is kept."""
+    executor, sim, probe = realtime_sim
+    (res,) = set_parameters(executor, probe, '/sim', {'command_timeout': 0.0})
+    assert res.successful and sim.command_timeout == 0.0
+    cmd = [0.5, 0.5, 0.0, 0.0, 1.0]
+    probe.pub.publish(Float64MultiArray(data=cmd))
+    assert spin_until(executor, lambda: sim.counters['commands'] == 1, 2.0)
+    probe.pub.publish(Float64MultiArray(data=[0.0, float('nan'), 0.0, 0.0, 0.0]))
+    assert spin_until(executor, lambda: sim.counters['refused_non_finite'] == 1, 2.0)
+    probe.pub.publish(Float64MultiArray(data=[1.0, 2.0]))
+    assert spin_until(executor, lambda: sim.counters['refused_length'] == 1, 2.0)
+    assert spin_until(executor, lambda: probe.efforts and probe.efforts[-1][1] == cmd, 2.0)
+    assert sim.counters['commands'] == 1
+    spin_for(executor, 0.1)                      # held with command_timeout 0
+    assert probe.efforts[-1][1] == cmd
+
+
+def test_sim_joints_parameter_orders_the_command():
+    """The values of a command go to the joints named by the joints parameter, in order."""
+    with ros_context(domain_id(12)) as context:
+        order = ['arm_joint_3', 'arm_joint_2', 'arm_joint_1', 'wheel_right_joint',
+                 'wheel_left_joint']
+        sim = SimNode(context=context, parameter_overrides=[
+            Parameter('mode', value='realtime'), Parameter('joints', value=order)])
+        try:
+            assert sim._parse([5.0, 4.0, 3.0, 2.0, 1.0]) == [1.0, 2.0, 3.0, 4.0, 5.0]
+        finally:
+            sim.destroy_node()
+
+
+def test_sim_and_controller_in_one_process_lockstep_and_reset(readings):
+    """Both nodes in one executor: lockstep steps once per command; reset restarts t."""
+    with ros_context(domain_id(13)) as context:
+        sim = SimNode(context=context)
+        controller = ControllerNode(context=context, cli_args=SIM_REMAPS, parameter_overrides=[
+            Parameter('use_sim_time', value=True)])
+        client = Node('reset_client', context=context)
+        with executor_with(context, sim, controller, client) as executor:
+            assert spin_until(executor, lambda: sim.world.t >= 0.1 - 1e-9, 20.0)
+            spin_for(executor, 0.01)
+            c = sim.counters
+            assert c['lockstep_timeouts'] == 0 and c['refused_non_finite'] == 0
+            assert abs(c['steps'] - controller.cycles) <= 1
+            assert c['steps'] == round(sim.world.t / sim.dt)
+            assert controller.status == (DiagnosticStatus.OK, 'ok')
+            assert controller.get_clock().now().nanoseconds > 0       # use_sim_time
+            res = call(executor, client.create_client(Trigger, '/sim/reset'),
+                       Trigger.Request())
+            assert res.success
+            t_before = controller.cycles
+            assert spin_until(executor, lambda: controller.cycles > t_before + 5, 10.0)
+            assert sim.world.t < 0.1
+            assert controller._last_ns < 100_000_000   # the law restarted with the world
+
+
+def test_sim_in_its_own_process_serves_a_controller():
+    """The simulator in a child process (python -m); the controller here drives it."""
+    domain = domain_id(14)
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'mobman_sim.sim_node', '--ros-args', '-p',
+         'lockstep_timeout:=5.0'], env=ros_env(domain), stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT, text=True)
+    try:
+        with ros_context(domain) as context:
+            controller = ControllerNode(context=context, cli_args=SIM_REMAPS,
+                                        parameter_overrides=[
+                                            Parameter('use_sim_time', value=True)])
+            with executor_with(context, controller) as executor:
+                assert spin_until(executor, lambda: controller.cycles >= 50, 30.0), \
+                    'the simulator process did not answer'
+                assert controller.status[0] == DiagnosticStatus.OK
+                assert controller.refused['stale'] == 0
+    finally:
+        proc.terminate()
+        try:
+            out, _ = proc.communicate(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, _ = proc.communicate()
+    assert 'sim ready: lockstep' in out, out
