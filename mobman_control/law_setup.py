@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""What the law takes from a scenario: lengths, the desired motion, the period.
+"""
+What the law takes from a scenario: lengths, the desired motion, the period.
 
 The controller knows the robot's lengths and the tool's mass (what its
 designer knows), the desired motion and force, and the control period; it

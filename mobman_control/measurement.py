@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""What the law sees: time, q, q_dot and the contact force in the world frame.
+"""
+What the law sees: time, q, q_dot and the contact force in the world frame.
 
 Both the in-process runner and the controller node build a Measurement
 with ``from_sensors`` from the same float64 numbers (odometry, joint states,
@@ -49,7 +50,8 @@ def yaw_from_quaternion(qx, qy, qz, qw):
 
 
 def contact_force_world(q, sensor_force, tool_mass):
-    """Contact force on the tip from the sensor reading (tool at rest).
+    """
+    Contact force on the tip from the sensor reading (tool at rest).
 
     The sensor reports what the tool applies to it, in its own frame: the
     contact force plus the tool's weight. F = R F_sensor - m_tool g.
@@ -60,7 +62,8 @@ def contact_force_world(q, sensor_force, tool_mass):
 
 def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
                  sensor_force, tool_mass):
-    """Build a Measurement from odometry, arm joint states and the sensor force.
+    """
+    Build a Measurement from odometry, arm joint states and the sensor force.
 
     base_pose = (x, y, z, qx, qy, qz, qw) of the axle-centre frame (x
     forward), as in nav_msgs/Odometry; base_twist = (vx, vy, vz, wx, wy, wz)

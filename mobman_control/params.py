@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The controller's gains and options: one schema, declared once.
+"""
+The controller's gains and options: one schema, declared once.
 
 Each entry of ``SCHEMA`` gives a name, a type, a default (the default
 variant's value), a range, a description and whether it may change while
@@ -36,7 +37,7 @@ class Spec:
     """One parameter: type is 'double', 'double[N]', 'bool' or 'int'."""
 
     name: str
-    type: str
+    type: str  # noqa: A003 - the schema's field name, as in ROS parameter descriptors
     default: object
     lo: float = -math.inf
     hi: float = math.inf
@@ -250,7 +251,8 @@ def paper_values():
 
 
 def load_config(path, node_name='controller', overrides=None):
-    """Load a controller YAML in the ros__parameters layout, validated once.
+    """
+    Load a controller YAML in the ros__parameters layout, validated once.
 
     The file holds ``<node_name>: {ros__parameters: {...}}``; a missing
     parameter takes its default. ``overrides`` maps names to values.

@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The ablation of docs/theory.md: the paper's law, the default, each fix off.
+"""
+The ablation of docs/theory.md: the paper's law, the default, each fix off.
 
 python -m mobman_experiment.ablation --out DIR runs every case of
 CASES on the paper scenario (in parallel processes), writes each case's
@@ -104,7 +105,7 @@ def main(argv=None):
     with open(os.path.join(args.out, 'ablation.md'), 'w', encoding='utf-8') as f:
         f.write(text + '\n')
     with open(os.path.join(args.out, 'ablation.json'), 'w', encoding='utf-8') as f:
-        json.dump({n: m for n, m in results}, f, indent=1, default=str)
+        json.dump(dict(results), f, indent=1, default=str)
     print(text)
     return 0
 

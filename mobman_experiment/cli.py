@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""mobman-experiment: the paper's scenario, simulator and law in one process.
+"""
+mobman-experiment: the paper's scenario, simulator and law in one process.
 
 Writes metrics.json, timeseries.csv and the figures fig2_tracking.png,
 fig3_torques.png, fig4_force_alpha.png to --out. --set KEY=VALUE
@@ -74,7 +75,7 @@ def build_parser():
     p.add_argument('--controller', default=default_path('config', 'controller.yaml'),
                    help='controller YAML (config/controller_paper.yaml: the printed law)')
     p.add_argument('--duration', type=float, default=None,
-                   help='simulated seconds (default: the scenario\'s)')
+                   help='simulated seconds (default: from the scenario)')
     p.add_argument('--out', default='out/experiment', help='output folder')
     p.add_argument('--set', dest='overrides', action='append', default=[],
                    metavar='KEY=VALUE', help='override one value (repeatable)')

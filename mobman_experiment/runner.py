@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Simulator and law closed in one process, at the scenario's dt.
+"""
+Simulator and law closed in one process, at the scenario's dt.
 
 Each step: the world's sensors are read (mobman_sim.sensors), the law's
 measurement is built from them exactly as the controller node builds it from

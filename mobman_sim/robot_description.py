@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Generate the robot's URDF from a scenario's robot section (no xacro).
+"""
+Generate the robot's URDF from a scenario's robot section (no xacro).
 
 Frames (see docs/architecture.md and docs/model.md):
 
@@ -91,7 +92,8 @@ def _joint(name, kind, parent, child, xyz, rpy=(0, 0, 0), axis=None, limit=None)
 
 
 def platform_layout(robot):
-    """Return the platform's parts as (name, mass, (x, y, z)) in base_link.
+    """
+    Return the platform's parts as (name, mass, (x, y, z)) in base_link.
 
     The chassis entry is the chassis COM; wheels and casters at their centres.
     """
@@ -124,7 +126,8 @@ def wheel_inertia(robot):
 
 
 def chassis_inertia(robot):
-    """Return (ixx, iyy, izz) of the chassis about its COM.
+    """
+    Return (ixx, iyy, izz) of the chassis about its COM.
 
     izz is chosen so that the whole platform (chassis, wheels, casters) has
     yaw inertia ``platform_yaw_inertia`` about the platform COM; ixx and iyy

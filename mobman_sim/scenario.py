@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""A validated, immutable scenario loaded once from a YAML file.
+"""
+A validated, immutable scenario loaded once from a YAML file.
 
 Every section is a frozen dataclass; every field carries its allowed range in
 its metadata. :func:`load_scenario` rejects unknown keys, missing keys, values
@@ -299,7 +300,8 @@ def scenario_from_dict(raw, overrides=None):
 
 
 def load_scenario(path, overrides=None):
-    """Load and validate a scenario YAML file, with optional dotted overrides.
+    """
+    Load and validate a scenario YAML file, with optional dotted overrides.
 
     ``overrides`` maps dotted keys (``'surface.alpha'``) to values; string
     values are parsed as YAML scalars, so ``'0.06'`` becomes a number.

@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""What the robot's sensors report, as the simulator node publishes it.
+"""
+What the robot's sensors report, as the simulator node publishes it.
 
 The in-process runner and the simulator node both take their numbers from
 read_sensors, so the controller sees the same float64 values either way.

@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The work surface Phi = alpha (x^2 + y^2) + z - c, exact and as simulated.
+"""
+The work surface Phi = alpha (x^2 + y^2) + z - c, exact and as simulated.
 
 The exact paraboloid (``height``, ``normal``, ``phi``) is what the controller
 assumes. PyBullet realises it either as a large sphere primitive whose height
