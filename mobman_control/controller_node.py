@@ -36,9 +36,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
-from mobman_control.kinematics import Geometry
 from mobman_control.law import ForceMotionLaw
-from mobman_control.law import Reference
+from mobman_control.law_setup import law_setup
 from mobman_control.measurement import from_sensors
 from mobman_control.measurement import MeasurementError
 from mobman_control.ros_params import LiveConfig
@@ -74,25 +73,6 @@ _OK = DiagnosticStatus.OK
 _WARN = DiagnosticStatus.WARN
 _ERROR = DiagnosticStatus.ERROR
 _STALE = DiagnosticStatus.STALE
-
-
-def law_setup(scenario):
-    """
-    Return (Geometry, Reference, dt) of the law for a Scenario.
-
-    The controller knows the robot's lengths and the tool mass (what a
-    designer knows), the desired motion and the control period; no inertia.
-    """
-    r, d = scenario.robot, scenario.desired
-    if d.center_x != 0.0 or d.center_y != 0.0:
-        raise ValueError('the law tracks a circle about the origin: desired.center_x '
-                         'and desired.center_y must be 0')
-    geometry = Geometry(d=r.arm_offset, l=r.half_axle, r=r.wheel_radius, l1=r.l1, l2=r.l2,
-                        arm_base_height=r.arm_base_height, tip_length=r.tool_length,
-                        tool_mass=r.tool_mass)
-    reference = Reference(radius=d.radius, rate=d.rate, theta1=d.theta1, theta2=d.theta2,
-                          force=d.force)
-    return geometry, reference, float(scenario.dt)
 
 
 def stamp_ns(stamp):
@@ -172,7 +152,7 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, 'odom', self._on_odom, qos)
         self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, qos)
         self._cmd_pub = self.create_publisher(Float64MultiArray, '~/effort_commands', qos)
-        self._state_pub = self.create_publisher(Float64MultiArray, '~/state', 10)
+        self._state_pub = self.create_publisher(Float64MultiArray, '~/state', 1000)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
 
         self._cmd = Float64MultiArray()

@@ -63,9 +63,13 @@ from rclpy.qos import ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import MultiArrayDimension
 from std_srvs.srv import Trigger
 
 MODES = ('lockstep', 'realtime')
+
+# Layout of ~/ground_truth (Float64MultiArray, also in its dim[0].label).
+TRUTH_FIELDS = ('t', 'normal_force', 'in_contact', 'tilt', 'alpha')
 
 
 def seconds_to_stamp(t, stamp):
@@ -111,6 +115,13 @@ class SimNode(Node):
         self._odom_pub = self.create_publisher(Odometry, '~/odom', qos)
         self._wrench_pub = self.create_publisher(WrenchStamped, '~/wrench', qos)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._truth_pub = None
+        if get('publish_ground_truth').value:
+            self._truth_pub = self.create_publisher(Float64MultiArray, '~/ground_truth', 1000)
+            self._truth = Float64MultiArray()
+            n = len(TRUTH_FIELDS)
+            self._truth.layout.dim = [MultiArrayDimension(label=','.join(TRUTH_FIELDS),
+                                                          size=n, stride=n)]
         self.create_subscription(Float64MultiArray, '~/effort_commands', self._on_command,
                                  qos)
         self.create_service(Trigger, '~/reset', self._on_reset)
@@ -165,6 +176,9 @@ class SimNode(Node):
             description='child_frame_id of ~/odom (the axle-centre frame, x forward)', **ro))
         self.declare_parameter('sensor_frame', 'tip_ft_sensor', ParameterDescriptor(
             description='frame_id of ~/wrench', **ro))
+        self.declare_parameter('publish_ground_truth', False, ParameterDescriptor(
+            description='publish ~/ground_truth (what only the simulator knows) each step; '
+                        'lockstep then also waits for its subscriber', **ro))
 
     def _on_set(self, parameters):
         for p in parameters:
@@ -267,7 +281,8 @@ class SimNode(Node):
         return (self._js_pub.get_subscription_count() > 0
                 and self._odom_pub.get_subscription_count() > 0
                 and self._wrench_pub.get_subscription_count() > 0
-                and self.count_publishers(self._command_topic()) > 0)
+                and self.count_publishers(self._command_topic()) > 0
+                and (self._truth_pub is None or self._truth_pub.get_subscription_count() > 0))
 
     def _command_topic(self):
         return self.resolve_topic_name('~/effort_commands')
@@ -281,6 +296,7 @@ class SimNode(Node):
         r = read_sensors(self.world)
         js, odom, wrench = self._js, self._odom, self._wrench
         stamp = seconds_to_stamp(r.t, self._clock_msg.clock)
+        self._truth_sent = False
         js.header.stamp = stamp
         odom.header.stamp = stamp
         wrench.header.stamp = stamp
@@ -310,6 +326,14 @@ class SimNode(Node):
         self._js_pub.publish(self._js)
         self._odom_pub.publish(self._odom)
         self._wrench_pub.publish(self._wrench)
+        if self._truth_pub is not None and not self._truth_sent:
+            self._truth_sent = True
+            gt = self.world.ground_truth()
+            t = self._clock_msg.clock
+            self._truth.data = [t.sec + t.nanosec * 1e-9, float(gt.normal_force),
+                                1.0 if gt.in_contact else 0.0, math.hypot(gt.roll, gt.pitch),
+                                float(self.scenario.surface.alpha)]
+            self._truth_pub.publish(self._truth)
 
     def _publish_diagnostics(self):
         c = self.counters

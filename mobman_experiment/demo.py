@@ -1,0 +1,311 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+mobman-demo: the paper's scenario over ROS 2, simulator and controller in two processes.
+
+Starts ``python -m mobman_control.controller_node`` and
+``python -m mobman_sim.sim_node`` (lockstep: one physics step per command,
+so the run is deterministic), records the controller's ``~/state`` and the
+simulator's ``~/ground_truth`` from the topics, stops both when the
+scenario's duration is reached and writes what ``mobman-experiment``
+writes: metrics.json, timeseries.csv and the three figures.
+"""
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from mobman_control.law_setup import law_setup
+from mobman_control.params import ConfigError
+from mobman_control.params import load_config
+from mobman_sim.scenario import load_scenario
+from mobman_sim.scenario import ScenarioError
+
+from .cli import default_path
+from .metrics import compute_metrics
+from .metrics import write_json
+from .recorder import Recorder
+from .runner import desired_q
+
+SIM_TOPICS = ('joint_states', 'odom', 'wrench')
+
+
+def controller_command(scenario, controller_yaml, sim='/sim'):
+    """Return the argv of the controller process, wired to the simulator ``sim``."""
+    argv = [sys.executable, '-m', 'mobman_control.controller_node', '--ros-args',
+            '--params-file', controller_yaml, '-p', f'scenario:={scenario}',
+            '-p', 'use_sim_time:=true']
+    for topic in SIM_TOPICS:
+        argv += ['-r', f'{topic}:={sim}/{topic}']
+    return argv + ['-r', f'~/effort_commands:={sim}/effort_commands']
+
+
+def sim_command(scenario, ground_truth=True):
+    """Return the argv of the simulator process (lockstep)."""
+    return [sys.executable, '-m', 'mobman_sim.sim_node', '--ros-args',
+            '-p', f'scenario:={scenario}', '-p', 'mode:=lockstep',
+            '-p', f'publish_ground_truth:={"true" if ground_truth else "false"}']
+
+
+def child_env(domain_id=None):
+    """Return the environment of the child processes (discovery kept on this host)."""
+    env = dict(os.environ)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env['PYTHONUNBUFFERED'] = '1'
+    if domain_id is not None:
+        env['ROS_DOMAIN_ID'] = str(domain_id)
+    return env
+
+
+class TopicRecorder:
+    """
+    Record /controller/state and /sim/ground_truth, one row per control step.
+
+    A plain holder of rows (keyed by stamp, in ns) around an rclpy node made
+    by :meth:`attach`; rows are the raw Float64MultiArray data.
+    """
+
+    def __init__(self):
+        """Start with no rows."""
+        self.state = {}
+        self.truth = {}
+        self.first_wall = None
+        self.last_wall = None
+        self.node = None
+
+    def attach(self, node, controller='/controller', sim='/sim'):
+        """Subscribe ``node`` to the two topics (reliable, deep queues)."""
+        from rclpy.qos import QoSProfile
+        from rclpy.qos import ReliabilityPolicy
+        from std_msgs.msg import Float64MultiArray
+        qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
+        self.node = node
+        self.state_sub = node.create_subscription(Float64MultiArray, controller + '/state',
+                                                  self._on_state, qos)
+        self.truth_sub = node.create_subscription(Float64MultiArray, sim + '/ground_truth',
+                                                  self._on_truth, qos)
+        return self
+
+    def _on_state(self, msg):
+        now = time.perf_counter()
+        if self.first_wall is None:
+            self.first_wall = now
+        self.last_wall = now
+        data = msg.data
+        self.state[round(data[0] * 1e9)] = data
+
+    def _on_truth(self, msg):
+        self.truth[round(msg.data[0] * 1e9)] = msg.data
+
+    def steps_recorded(self):
+        """Return how many control steps have been recorded."""
+        return len(self.state)
+
+    def ordered(self, steps=None):
+        """Return the state rows in time order (the first ``steps``)."""
+        keys = sorted(self.state)
+        if steps is not None:
+            keys = keys[:steps]
+        return [(k, self.state[k], self.truth.get(k)) for k in keys]
+
+    def rate(self):
+        """Return the recorded control steps per wall second."""
+        if self.first_wall is None or self.last_wall == self.first_wall:
+            return 0.0
+        return (len(self.state) - 1) / (self.last_wall - self.first_wall)
+
+
+def fill_recorder(rows, reference, dt, contact_threshold):
+    """Feed recorded ~/state rows to a Recorder, as the in-process runner does."""
+    from mobman_control.controller_node import STATE_FIELDS
+    ix = {name: i for i, name in enumerate(STATE_FIELDS)}
+    q_sl = slice(ix['x'], ix['theta3'] + 1)
+    tau_sl = slice(ix['tau_l'], ix['tau_3'] + 1)
+    c_sl = slice(ix['c_hat_1'], ix['c_hat_5'] + 1)
+    rec = Recorder(dt, record_every=10, contact_threshold=contact_threshold)
+    for _, s, gt in rows:
+        t = s[0]
+        truth = None
+        if gt is not None:
+            truth = {'force': gt[1], 'in_contact': gt[2] > 0.5, 'tilt': gt[3], 'alpha': gt[4]}
+        rec.record(t, list(s[q_sl]), desired_q(reference, t), s[ix['lambda_h']],
+                   s[ix['lambda_d']], s[ix['alpha_hat']], list(s[tau_sl]), list(s[c_sl]),
+                   s[ix['omega_hat']], s[ix['eta']], truth=truth)
+    return rec
+
+
+def stop(proc, timeout=5.0):
+    """Stop a child process: SIGINT, then SIGTERM, then SIGKILL; return its output."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        if proc.poll() is not None:
+            break
+        proc.send_signal(sig)
+        try:
+            proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            continue
+    out = proc.stdout.read() if proc.stdout else ''
+    return out
+
+
+def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
+                 progress=False, log_dir=None):
+    """Run ``steps`` lockstep control steps over DDS; return (TopicRecorder, info dict)."""
+    env = child_env(domain_id)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.node import Node
+    try:
+        from rclpy.experimental import EventsExecutor as Executor
+    except ImportError:
+        from rclpy.executors import SingleThreadedExecutor as Executor
+    context = Context()
+    init_kw = {} if domain_id is None else {'domain_id': domain_id}
+    rclpy.init(context=context, **init_kw)
+    recorder = TopicRecorder()
+    procs = {}
+    info = {'steps_requested': steps}
+    logs = {}
+    try:
+        node = Node('demo_recorder', context=context)
+        recorder.attach(node)
+        executor = Executor(context=context)
+        executor.add_node(node)
+
+        def spawn(name, argv):
+            if log_dir:
+                logs[name] = open(os.path.join(log_dir, f'{name}.log'), 'w')
+                out = logs[name]
+            else:
+                out = subprocess.DEVNULL
+            procs[name] = subprocess.Popen(argv, env=env, stdout=out,
+                                           stderr=subprocess.STDOUT)
+
+        spawn('controller', controller_command(scenario_path, controller_yaml))
+        deadline = time.monotonic() + 30.0
+        while recorder.state_sub.get_publisher_count() == 0:
+            executor.spin_once(timeout_sec=0.05)
+            if time.monotonic() > deadline or procs['controller'].poll() is not None:
+                raise RuntimeError('the controller did not come up')
+        spawn('sim', sim_command(scenario_path))
+        deadline = None if timeout is None else time.monotonic() + timeout
+        last_pct = -1
+        t0 = time.perf_counter()
+        while recorder.steps_recorded() < steps:
+            executor.spin_once(timeout_sec=0.05)
+            for name, p in procs.items():
+                if p.poll() is not None:
+                    raise RuntimeError(f'the {name} process exited ({p.returncode})')
+            if deadline is not None and time.monotonic() > deadline:
+                raise TimeoutError(f'{recorder.steps_recorded()} of {steps} steps in '
+                                   f'{timeout} s')
+            if progress:
+                pct = int(100 * recorder.steps_recorded() / steps)
+                if pct != last_pct:
+                    last_pct = pct
+                    sys.stderr.write(f'\r[{"#" * (pct // 4):<25}] {pct:3d}%  '
+                                     f'{recorder.rate():6.0f} steps/s')
+                    sys.stderr.flush()
+        if progress:
+            sys.stderr.write('\n')
+        # the ground truth of the last steps may still be on its way
+        end = time.monotonic() + 2.0
+        want = sorted(recorder.state)[:steps]
+        while any(k not in recorder.truth for k in want) and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.01)
+        info['wall_seconds'] = time.perf_counter() - t0
+        info['lockstep_rate_hz'] = recorder.rate()
+    finally:
+        for name in ('sim', 'controller'):
+            if name in procs:
+                stop(procs[name])
+        for f in logs.values():
+            f.close()
+        context.try_shutdown()
+    return recorder, info
+
+
+def build_parser():
+    """Return the argument parser of mobman-demo."""
+    p = argparse.ArgumentParser(prog='mobman-demo', description=__doc__.strip().split('\n')[0])
+    p.add_argument('--scenario', default=default_path('config', 'scenarios', 'paper.yaml'))
+    p.add_argument('--controller', default=default_path('config', 'controller.yaml'),
+                   help='controller parameters (ros__parameters YAML)')
+    p.add_argument('--duration', type=float, default=None,
+                   help="simulated seconds (default: the scenario's)")
+    p.add_argument('--out', default='out/demo', help='output folder')
+    p.add_argument('--domain-id', type=int, default=None,
+                   help="ROS_DOMAIN_ID for the run (default: the environment's)")
+    p.add_argument('--timeout', type=float, default=None,
+                   help='give up after this many wall seconds')
+    p.add_argument('--no-figures', action='store_true', help='skip the figures')
+    p.add_argument('--no-progress', action='store_true', help='no progress bar')
+    return p
+
+
+def main(argv=None):
+    """Run the demo; exit 2 on a configuration error, 1 if the run fails."""
+    args = build_parser().parse_args(argv)
+    try:
+        scenario = load_scenario(args.scenario)
+        config = load_config(args.controller)
+        _, reference, dt = law_setup(scenario)
+    except (ConfigError, ScenarioError, ValueError, OSError) as exc:
+        print(f'mobman-demo: {exc}', file=sys.stderr)
+        return 2
+    duration = scenario.duration if args.duration is None else args.duration
+    steps = int(round(duration / dt))
+    os.makedirs(args.out, exist_ok=True)
+    try:
+        recorder, info = run_over_ros(os.path.abspath(args.scenario),
+                                      os.path.abspath(args.controller), steps,
+                                      domain_id=args.domain_id, timeout=args.timeout,
+                                      progress=not args.no_progress and sys.stderr.isatty(),
+                                      log_dir=args.out)
+    except (RuntimeError, TimeoutError) as exc:
+        print(f'mobman-demo: {exc} (logs in {args.out})', file=sys.stderr)
+        return 1
+    rows = recorder.ordered(steps)
+    rec = fill_recorder(rows, reference, dt, config.contact_threshold)
+    limits = [float(v) for v in scenario.effort_limits.as_list()]
+    m = compute_metrics(rec, rec.summary(), alpha_true=scenario.surface.alpha,
+                        effort_limits=limits, sim_seconds=rec.calls * dt,
+                        wall_seconds=info['wall_seconds'])
+    m['variant'] = config.variant
+    m['scenario'] = os.path.abspath(args.scenario)
+    m['controller'] = os.path.abspath(args.controller)
+    m['transport'] = 'ros2 (two processes, lockstep)'
+    m['lockstep_rate_hz'] = info['lockstep_rate_hz']
+    m['steps_missing_ground_truth'] = sum(1 for r in rows if r[2] is None)
+    write_json(m, os.path.join(args.out, 'metrics.json'))
+    rec.save_csv(os.path.join(args.out, 'timeseries.csv'))
+    if not args.no_figures:
+        from .plots import make_figures
+        make_figures(rec.as_arrays(), args.out, effort_limits=limits,
+                     title_suffix=f' ({config.variant}, over ROS 2)',
+                     alpha_true=scenario.surface.alpha)
+    for k in ('rms_position_error_m', 'rms_heading_error_rad', 'rms_arm_error_rad',
+              'rms_force_error_n', 'final_alpha_hat', 'contact_lost_s', 'diverged',
+              'all_targets_met', 'real_time_factor', 'lockstep_rate_hz'):
+        print(f'{k}: {m.get(k)}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
