@@ -1,0 +1,62 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Start the simulator and the controller of mobman (ROS 2 Jazzy).
+
+ros2 launch mobman mobman.launch.py [mode:=realtime] [scenario:=FILE]
+    [controller_params:=FILE]
+
+The controller runs on sim time (the simulator publishes /clock) and reads
+the simulator's topics through remappings.
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+
+def generate_launch_description():
+    """Return the launch description: arguments, the sim node, the controller node."""
+    share = get_package_share_directory('mobman')
+    scenario = LaunchConfiguration('scenario')
+    mode = LaunchConfiguration('mode')
+    controller_params = LaunchConfiguration('controller_params')
+    return LaunchDescription([
+        DeclareLaunchArgument(
+            'scenario', default_value=os.path.join(share, 'config', 'scenarios', 'paper.yaml'),
+            description='scenario YAML (robot, surface, desired motion, dt)'),
+        DeclareLaunchArgument(
+            'mode', default_value='lockstep',
+            description='lockstep (one step per command) or realtime (wall-clock timer)'),
+        DeclareLaunchArgument(
+            'controller_params', default_value=os.path.join(share, 'config', 'controller.yaml'),
+            description='controller parameters (ros__parameters YAML keyed by controller)'),
+        Node(
+            package='mobman', executable='sim', name='sim', output='screen',
+            parameters=[{'scenario': scenario, 'mode': mode}]),
+        Node(
+            package='mobman', executable='controller', name='controller', output='screen',
+            parameters=[controller_params, {'scenario': scenario, 'use_sim_time': True}],
+            remappings=[
+                ('joint_states', '/sim/joint_states'),
+                ('odom', '/sim/odom'),
+                ('wrench', '/sim/wrench'),
+                ('~/effort_commands', '/sim/effort_commands'),
+            ]),
+    ])
