@@ -221,3 +221,21 @@ class LiveConfig:
         self.accepted += 1
         names = ', '.join(p.name for p in parameters if p.name in SPECS)
         self._node.get_logger().info(f'parameters accepted (next cycle): {names}')
+
+
+def parameter_table():
+    """Return the Markdown table of the controller's law parameters (docs/ros.md)."""
+    lines = ['| name | type | default | range | live | description |',
+             '|---|---|---|---|---|---|']
+    for spec in SCHEMA:
+        default = ros_value(spec, spec.default)
+        if isinstance(default, bool):
+            default = 'true' if default else 'false'
+        elif isinstance(default, list):
+            default = '[' + ', '.join(repr(v) for v in default) + ']'
+        else:
+            default = repr(default)
+        live = 'yes' if spec.live else 'no (read-only)'
+        lines.append(f'| `{spec.name}` | {spec.type} | `{default}` | {range_text(spec)} | '
+                     f'{live} | {spec.description} |')
+    return '\n'.join(lines) + '\n'

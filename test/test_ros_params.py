@@ -27,6 +27,7 @@ from mobman_control.params import make_config
 from mobman_control.params import SCHEMA
 from mobman_control.ros_params import descriptor
 from mobman_control.ros_params import package_file
+from mobman_control.ros_params import parameter_table
 from mobman_control.ros_params import read_values
 import pytest
 from rcl_interfaces.msg import ParameterType
@@ -167,3 +168,11 @@ def test_bool_and_node_parameters(graph):
     (res,) = set_parameters(executor, client, '/controller', {'state_timeout': 0.5})
     assert res.successful
     assert math.isclose(controller.get_parameter('state_timeout').value, 0.5)
+
+
+def test_docs_parameter_table_is_the_schema():
+    """The docs (ros.md) hold the table parameter_table() makes from the schema."""
+    path = package_file('docs', 'ros.md')
+    with open(path, encoding='utf-8') as f:
+        text = f.read()
+    assert parameter_table() in text, 'regenerate the table in docs/ros.md'
