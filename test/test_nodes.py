@@ -357,3 +357,18 @@ def test_sim_in_its_own_process_serves_a_controller():
             proc.kill()
             out, _ = proc.communicate()
     assert 'sim ready: lockstep' in out, out
+
+
+def test_controller_with_the_sim_in_realtime_mode():
+    """Realtime: the sim steps on its wall timer, the controller keeps it in contact."""
+    with ros_context(domain_id(15)) as context:
+        sim = SimNode(context=context, parameter_overrides=[
+            Parameter('mode', value='realtime')])
+        controller = ControllerNode(context=context, cli_args=SIM_REMAPS, parameter_overrides=[
+            Parameter('use_sim_time', value=True)])
+        with executor_with(context, sim, controller) as executor:
+            assert spin_until(executor, lambda: sim.world.t >= 0.3, 20.0)
+            assert controller.cycles > 50
+            assert controller.status[0] == DiagnosticStatus.OK, controller.status
+            assert sim.counters['commands'] > 50
+            assert sim.world.ground_truth().in_contact
