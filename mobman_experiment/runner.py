@@ -106,9 +106,9 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
             tel = law.telemetry
             gt_dict = None
             if truth:
-                gt = world.ground_truth()
-                gt_dict = {'force': gt.normal_force, 'in_contact': gt.in_contact,
-                           'tilt': math.hypot(gt.roll, gt.pitch), 'alpha': alpha_true}
+                normal_force, tilt = world.contact_truth()
+                gt_dict = {'force': normal_force, 'in_contact': normal_force > 0.0,
+                           'tilt': tilt, 'alpha': alpha_true}
             rec.record(meas.t, meas.q, desired_q(reference, meas.t), tel.force, reference.force,
                        law.alpha_hat, tau, law.c_hat, law.omega_hat, law.eta, truth=gt_dict)
             world.step()

@@ -355,6 +355,22 @@ class World:
                            wheel_loads=self._loads(self._wheels),
                            caster_loads=self._loads(self._casters))
 
+    def contact_truth(self):
+        """
+        Return (normal_force, tilt): the cheap part of ground_truth for every step.
+
+        normal_force is the total tip-surface normal force (N, >= 0); tilt the
+        angle of the base's z axis from the vertical (rad).
+        """
+        cid = self._cid
+        total = 0.0
+        for cp in pb.getContactPoints(self.robot_id, self.surface_id, self._tool, -1,
+                                      physicsClientId=cid):
+            total += cp[9]
+        _, orn = pb.getBasePositionAndOrientation(self.robot_id, physicsClientId=cid)
+        czz = 1.0 - 2.0 * (orn[0] * orn[0] + orn[1] * orn[1])
+        return total, math.acos(min(1.0, max(-1.0, czz)))
+
     def close(self):
         """Disconnect this world's PyBullet client (idempotent)."""
         if not self._closed:
