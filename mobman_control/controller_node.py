@@ -244,6 +244,7 @@ class ControllerNode(Node):
                 return                      # a repeated state: already answered
             self.get_logger().warning('time went backwards: resetting the law')
             self.law.reset()
+            self._sync.clear()              # stamps of the old run would linger
         self._last_ns = ns
         config = self._live.take()
         if config is not None:

@@ -128,6 +128,7 @@ class SimNode(Node):
 
         self._clock_msg = ClockMsg()
         self._js = JointState()
+        self._js_names = None
         self._odom = Odometry()
         self._odom.header.frame_id = get('odom_frame').value
         self._odom.child_frame_id = get('base_frame').value
@@ -300,7 +301,9 @@ class SimNode(Node):
         js.header.stamp = stamp
         odom.header.stamp = stamp
         wrench.header.stamp = stamp
-        js.name = list(r.joint_names)
+        if r.joint_names != self._js_names:
+            self._js_names = r.joint_names
+            js.name = list(r.joint_names)
         js.position = list(r.joint_positions)
         js.velocity = list(r.joint_velocities)
         js.effort = list(r.joint_efforts)
