@@ -331,10 +331,10 @@ class SimNode(Node):
         self._wrench_pub.publish(self._wrench)
         if self._truth_pub is not None and not self._truth_sent:
             self._truth_sent = True
-            gt = self.world.ground_truth()
+            normal_force, tilt = self.world.contact_truth()
             t = self._clock_msg.clock
-            self._truth.data = [t.sec + t.nanosec * 1e-9, float(gt.normal_force),
-                                1.0 if gt.in_contact else 0.0, math.hypot(gt.roll, gt.pitch),
+            self._truth.data = [t.sec + t.nanosec * 1e-9, float(normal_force),
+                                1.0 if normal_force > 0.0 else 0.0, float(tilt),
                                 float(self.scenario.surface.alpha)]
             self._truth_pub.publish(self._truth)
 
