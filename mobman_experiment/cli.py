@@ -30,9 +30,11 @@ from mobman_control.params import ConfigError, load_config, SPECS
 from mobman_sim.scenario import load_scenario, ScenarioError
 import yaml
 
+from .faults import FaultError, faults_from_dict
 from .metrics import write_json
 from .plots import make_figures
 from .runner import run
+from .sweep import run_sweep, SweepError
 
 HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -83,21 +85,36 @@ def build_parser():
                    help='store every Nth control step in the time series')
     p.add_argument('--no-figures', action='store_true', help='skip the figures')
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
+    p.add_argument('--sweep', metavar='FILE',
+                   help='run the cases of a sweep file (config/sweeps/) and write one table')
+    p.add_argument('--jobs', type=int, default=2, help='parallel processes of a sweep')
+    p.add_argument('--faults', metavar='YAML',
+                   help='faults to inject, e.g. "{force_noise_std: 0.5}" (see faults.py)')
     return p
 
 
 def main(argv=None):
     """Run one experiment; exit 2 on a configuration error."""
     args = build_parser().parse_args(argv)
+    if args.sweep:
+        try:
+            text = run_sweep(args.sweep, args.out, args.scenario, args.controller,
+                             jobs=max(1, args.jobs))
+        except (SweepError, FaultError, ConfigError, ScenarioError, OSError) as exc:
+            print(f'mobman-experiment: {exc}', file=sys.stderr)
+            return 2
+        print(text)
+        return 0
     try:
+        faults = faults_from_dict(yaml.safe_load(args.faults)) if args.faults else None
         c_over, s_over = split_overrides(args.overrides)
         scenario = load_scenario(args.scenario, s_over)
         config = load_config(args.controller, overrides=c_over)
-    except (ConfigError, ScenarioError, ValueError, OSError) as exc:
+    except (ConfigError, ScenarioError, ValueError, OSError, yaml.YAMLError) as exc:
         print(f'mobman-experiment: {exc}', file=sys.stderr)
         return 2
     result = run(scenario, config, duration=args.duration, record_every=args.record_every,
-                 progress=not args.no_progress)
+                 progress=not args.no_progress, faults=faults)
     os.makedirs(args.out, exist_ok=True)
     m = result.metrics
     m['scenario'] = os.path.abspath(args.scenario)

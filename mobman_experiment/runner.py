@@ -33,6 +33,7 @@ from mobman_sim.sensors import read_sensors
 from mobman_sim.world import World
 import numpy as np
 
+from .faults import FaultInjector
 from .metrics import compute_metrics
 from .recorder import Recorder
 
@@ -84,8 +85,14 @@ class _Progress:
             sys.stderr.write('\n')
 
 
-def run(scenario, config, duration=None, record_every=10, progress=False, truth=True):
-    """Run the closed loop for duration (default the scenario's) and measure it."""
+def run(scenario, config, duration=None, record_every=10, progress=False, truth=True,
+        faults=None):
+    """
+    Run the closed loop for duration (default the scenario's) and measure it.
+
+    faults: a mobman_experiment.faults.Faults to inject between the sensors and
+    the law; a lost state step holds the last efforts, as the simulator node does.
+    """
     geometry, reference, dt = law_setup(scenario)
     duration = scenario.duration if duration is None else float(duration)
     steps = int(round(duration / dt))
@@ -94,15 +101,24 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
                    contact_threshold=config.contact_threshold)
     alpha_true = scenario.surface.alpha
     bar = _Progress(steps, progress)
+    inject = FaultInjector(faults) if faults is not None and faults.active else None
+    tau = np.zeros(5)
     wall0 = time.perf_counter()
     with World(scenario) as world:
         for k in range(steps):
             readings = read_sensors(world)
-            meas = measurement_of(readings, geometry.tool_mass)
-            tau = law.step(meas)
-            if not np.all(np.isfinite(tau)):
-                tau = np.zeros(5)      # the world refuses non-finite efforts; stop pushing
+            received = readings
+            if inject is not None:
+                world.push_tool(inject.tool_push(readings.t))
+                received = inject(readings)
+            if received is not None:
+                meas = measurement_of(received, geometry.tool_mass)
+                tau = law.step(meas)
+                if not np.all(np.isfinite(tau)):
+                    tau = np.zeros(5)  # the world refuses non-finite efforts; stop pushing
             world.apply_efforts(tau)
+            if received is not readings:   # record the true state, not the faulty one
+                meas = measurement_of(readings, geometry.tool_mass)
             tel = law.telemetry
             gt_dict = None
             if truth:

@@ -252,6 +252,7 @@ class World:
         self._t = 0.0
         self._steps = 0
         self._applied = [0.0] * 5
+        self._tool_push = None
         self._theta = None
         self._read()
         # The sensor reads zero before the first step (the paper's lambda(0)).
@@ -293,10 +294,27 @@ class World:
             w = frequency * self._t
             _apply_force(rid, -1, [amplitude * math.sin(w), amplitude * math.cos(w), 0.0],
                          self._axle, _WORLD_FRAME, cid)
+        if self._tool_push is not None:
+            com = pb.getLinkState(rid, self._tool, physicsClientId=cid)[0]
+            _apply_force(rid, self._tool, self._tool_push, com, _WORLD_FRAME, cid)
         _step_simulation(cid)
         self._steps += 1
         self._t = self._steps * self._dt
         self._read()
+
+    def push_tool(self, force=None):
+        """
+        Push the tool with a world-frame force (N) at every step until cleared.
+
+        A fault injector: a bump that lifts the tip off the surface. None clears.
+        """
+        if force is None:
+            self._tool_push = None
+            return
+        f = [float(v) for v in force]
+        if len(f) != 3 or not all(math.isfinite(v) for v in f):
+            raise ValueError('push_tool expects 3 finite numbers, got %r' % (force,))
+        self._tool_push = f
 
     def disturbance_force(self, t=None):
         """Return the base disturbance force (world frame, N) at time t."""

@@ -1,0 +1,37 @@
+# The ablation of docs/theory.md: the printed law, the default, each fix off
+# in turn, and gains either side of the chosen ones. Paper scenario, 20 s.
+#   mobman-experiment --sweep config/sweeps/ablation.yaml --out out/ablation
+duration: 20.0
+cases:
+  - name: paper
+    controller: controller_paper.yaml
+  - name: paper + effort limits
+    controller: controller_paper.yaml
+    set: [saturate_efforts=true]
+  - name: default
+  - name: no effort limits
+    set: [saturate_efforts=false]
+  - name: no reference bounds
+    set: [bound_references=false]
+  - name: surface law (41)
+    set: [surface_from_force=false]
+  - name: one alpha (tied W_hat)
+    set: [surface_isotropic=true]
+  - name: no force integral
+    set: [force_integral=false]
+  - name: measured accel in Y1
+    set: [drop_measured_acceleration=false]
+  - name: no projection/floors
+    set: [adaptive_projection=false]
+  - name: with tau_h (40)
+    set: [use_tau_h=true]
+  - name: paper k0, k1
+    set: [k0=30.0, k1=200.0]
+  - name: K_sigma diag(30, 8, 5, 5, 5)
+    set: ['k_sigma=[30.0, 8.0, 5.0, 5.0, 5.0]']
+  - name: k0, k1 = 3, 3
+    set: [k0=3.0, k1=3.0]
+  - name: k0, k1 = 10, 10
+    set: [k0=10.0, k1=10.0]
+  - name: speed_max 3, a_lat 4
+    set: [speed_max=3.0, lateral_accel_max=4.0]

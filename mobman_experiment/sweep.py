@@ -1,0 +1,166 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A set of runs in parallel processes, one table: ``mobman-experiment --sweep FILE``.
+
+The file (YAML) lists cases; each may name a controller file, controller or
+scenario overrides (``set``, the same KEY=VALUE forms as --set) and faults
+(mobman_experiment.faults.Faults keys)::
+
+    duration: 20.0
+    cases:
+      - name: nominal
+      - name: sensor noise
+        faults: {force_noise_std: 0.5}
+      - name: heavier arm
+        set: [robot.link3_mass=0.75]
+
+Every case's metrics.json goes to OUT/<case>/; the table to OUT/sweep.md and
+OUT/sweep.json.
+"""
+
+from concurrent.futures import ProcessPoolExecutor
+import json
+import math
+import os
+
+from mobman_control.params import load_config
+from mobman_sim.scenario import load_scenario
+import yaml
+
+from .faults import faults_from_dict
+from .metrics import write_json
+from .runner import run
+
+CASE_KEYS = frozenset({'name', 'controller', 'set', 'faults', 'duration'})
+SAFE_TILT_RAD = 0.3
+
+
+class SweepError(ValueError):
+    """The sweep file is invalid (says where)."""
+
+
+def load_sweep(path):
+    """Read and check a sweep file; return (duration, cases)."""
+    with open(path, encoding='utf-8') as f:
+        doc = yaml.safe_load(f)
+    if not isinstance(doc, dict) or not isinstance(doc.get('cases'), list):
+        raise SweepError(f'{path}: expected a mapping with a list "cases"')
+    unknown = sorted(set(doc) - {'duration', 'cases'})
+    if unknown:
+        raise SweepError(f'{path}: unknown key(s): {", ".join(unknown)}')
+    names = set()
+    for i, case in enumerate(doc['cases']):
+        if not isinstance(case, dict) or 'name' not in case:
+            raise SweepError(f'{path}: cases[{i}] needs a name')
+        bad = sorted(set(case) - CASE_KEYS)
+        if bad:
+            raise SweepError(f'{path}: cases[{i}] ({case["name"]}): unknown key(s): '
+                             f'{", ".join(bad)}')
+        if case['name'] in names:
+            raise SweepError(f'{path}: case name {case["name"]!r} is used twice')
+        names.add(case['name'])
+        faults_from_dict(case.get('faults'))      # refuse bad faults before running
+    return float(doc.get('duration', 20.0)), doc['cases']
+
+
+def case_folder(out, name):
+    """Return the folder of one case's outputs."""
+    safe = ''.join(c if c.isalnum() or c in '-_.' else '_' for c in name)
+    return os.path.join(out, safe)
+
+
+def run_case(job):
+    """Run one case in this process; return (name, metrics)."""
+    from .cli import default_path, split_overrides
+    case, duration, out, scenario_path, controller_path = job
+    sets = case.get('set') or []
+    if isinstance(sets, dict):
+        sets = [f'{k}={v}' for k, v in sets.items()]
+    c_over, s_over = split_overrides(sets)
+    scenario = load_scenario(scenario_path, s_over)
+    ctrl = case.get('controller')
+    config = load_config(default_path('config', ctrl) if ctrl else controller_path,
+                         overrides=c_over)
+    faults = faults_from_dict(case.get('faults'))
+    m = run(scenario, config, duration=case.get('duration', duration), faults=faults).metrics
+    m['set'] = list(sets)
+    m['faults'] = case.get('faults') or {}
+    m['safe'] = is_safe(m)
+    m['converged'] = has_converged(m)
+    folder = case_folder(out, case['name'])
+    os.makedirs(folder, exist_ok=True)
+    write_json(m, os.path.join(folder, 'metrics.json'))
+    return case['name'], m
+
+
+def is_safe(m):
+    """Stayed safe: no divergence, upright, efforts within the physical limits."""
+    tilt = m.get('max_tilt_rad')
+    return (not m.get('diverged') and tilt is not None and tilt < SAFE_TILT_RAD
+            and bool(m.get('torques_within_limits')))
+
+
+def has_converged(m):
+    """Met the motion and (true) force targets over the last window."""
+    t = m.get('targets', {})
+    force = m.get('rms_force_error_true_n')
+    if force is None:
+        force = m.get('rms_force_error_n')
+    return (all(t.get(k, {}).get('pass') for k in ('position_rms', 'heading_rms', 'arm_rms'))
+            and force is not None and force <= 0.5)
+
+
+COLUMNS = (('safe', 'safe'), ('converged', 'converged'),
+           ('all_targets_met', 'all targets'),
+           ('rms_position_error_m', 'pos RMS m'), ('rms_heading_error_rad', 'heading rad'),
+           ('rms_arm_error_rad', 'arm rad'), ('rms_force_error_true_n', 'force RMS N (true)'),
+           ('final_alpha_hat', 'alpha_hat'), ('contact_lost_true_s', 'contact lost s'),
+           ('max_tilt_rad', 'max tilt rad'), ('max_torque_ratio', 'max effort / limit'))
+
+
+def _cell(v):
+    if isinstance(v, bool):
+        return 'yes' if v else 'no'
+    if isinstance(v, float):
+        return '-' if math.isnan(v) else f'{v:.3g}'
+    return '-' if v is None else str(v)
+
+
+def table(results):
+    """Return the Markdown table of (name, metrics) pairs."""
+    lines = ['| case | ' + ' | '.join(h for _, h in COLUMNS) + ' |',
+             '|---' * (len(COLUMNS) + 1) + '|']
+    for name, m in results:
+        lines.append(f'| {name} | ' + ' | '.join(_cell(m.get(k)) for k, _ in COLUMNS) + ' |')
+    return '\n'.join(lines)
+
+
+def run_sweep(path, out, scenario_path, controller_path, jobs=2):
+    """Run every case of a sweep file; write and return the table."""
+    duration, cases = load_sweep(path)
+    work = [(c, duration, out, scenario_path, controller_path) for c in cases]
+    os.makedirs(out, exist_ok=True)
+    if jobs > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            results = list(pool.map(run_case, work))
+    else:
+        results = [run_case(w) for w in work]
+    text = table(results)
+    with open(os.path.join(out, 'sweep.md'), 'w', encoding='utf-8') as f:
+        f.write(text + '\n')
+    with open(os.path.join(out, 'sweep.json'), 'w', encoding='utf-8') as f:
+        json.dump(dict(results), f, indent=1, default=str)
+    return text
