@@ -12,12 +12,17 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Kinematics of the Section 4 robot as the controller knows it.
+"""
+Kinematics of the Section 4 robot as the controller knows it.
 
 No inertia parameter appears here: only lengths. Coordinates follow
 docs/architecture.md: q = [x, y, theta, theta1, theta2, theta3] with the
 platform's forward axis (-sin theta, cos theta), and the reduced velocity
 u = [u1, u2, theta1_dot, theta2_dot, theta3_dot] of the chained form (8).
+
+The public functions take arrays and return arrays; the private ``_fast``
+variants take and return plain floats for the law's hot path (one call per
+control period) and give the same numbers.
 """
 
 from dataclasses import dataclass
@@ -77,7 +82,8 @@ def q_dot_map(q):
 
 
 def input_matrix(q, g):
-    """B2 of (9), 5x5: generalised forces along u from tau.
+    """
+    B2 of (9), 5x5: generalised forces along u from tau.
 
     tau = [tau_l, tau_r, tau_1, tau_2, tau_3]. Each wheel pushes the
     platform forward with tau / r and turns it with -/+ l tau / r (the
@@ -119,7 +125,7 @@ def tip_position(q, g):
 
 
 def stroke_direction(q):
-    """Unit vector along link 2 and the prismatic stroke (shoulder to tip)."""
+    """Return the unit vector along link 2 and the prismatic stroke (shoulder to tip)."""
     th, th1, th2 = q[2], q[3], q[4]
     c2, s2 = math.cos(th2), math.sin(th2)
     return np.array([c2 * math.cos(th + th1), c2 * math.sin(th + th1), -s2])
@@ -154,7 +160,8 @@ def tip_jacobian_u(q, g):
 
 
 def sensor_rotation(q):
-    """Rotation from the force sensor frame to the world frame.
+    """
+    Rotation from the force sensor frame to the world frame.
 
     The sensor's z axis is the stroke direction; its x axis is the
     direction in which theta2 moves the tip (d stroke / d theta2), and
@@ -173,3 +180,29 @@ def sensor_rotation(q):
 def wrap_angle(a):
     """Wrap an angle to [-pi, pi)."""
     return a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
+
+
+# -- float variants for the law's hot path -------------------------------------
+
+def _tip_fast(x, y, c, s, zeta2, ca, sa, c2, s2, th3, g):
+    """
+    Return chi and the entries of J_zeta = J_q Q from floats (no arrays).
+
+    c, s are cos, sin of theta; ca, sa of theta + theta1; c2, s2 of theta2.
+    J_zeta (3x5) has row 2 = [0, 0, 0, j23, j24]; rows 0 and 1 are returned
+    whole: chi, (j00..j04), (j10..j14), j23, j24. Same numbers as
+    tip_position and tip_jacobian_u.
+    """
+    reach = 2.0 * g.l2 + th3 + g.tip_length
+    rc2 = reach * c2
+    chi = (x - g.d * s + rc2 * ca, y + g.d * c + rc2 * sa,
+           g.arm_base_height + 2.0 * g.l1 - reach * s2)
+    # d chi / d q (tip_jacobian_q): theta and theta1 turn the horizontal reach
+    jq03 = -reach * c2 * sa
+    jq13 = reach * c2 * ca
+    jq02 = -g.d * c + jq03
+    jq12 = -g.d * s + jq13
+    # times Q(q) of q_dot_map: column u1 = (-s zeta2, c zeta2, 1), column u2 = (-s, c, 0)
+    row0 = (-s * zeta2 + jq02, -s, jq03, -reach * s2 * ca, c2 * ca)
+    row1 = (c * zeta2 + jq12, c, jq13, -reach * s2 * sa, c2 * sa)
+    return chi, row0, row1, -reach * c2, -s2
