@@ -56,8 +56,11 @@ def read_sensors(world):
                  float(st.q[3]), float(st.q[4]), float(st.q[5]))
     velocities = (float(st.wheel_rates[0]), float(st.wheel_rates[1]),
                   float(st.q_dot[3]), float(st.q_dot[4]), float(st.q_dot[5]))
+    # Time as a ROS stamp carries it (whole nanoseconds), so the runner and the
+    # controller node give the law the same float.
+    t = int(round(st.t * 1e9)) / 1e9
     return SensorReadings(
-        t=float(st.t), base_pose=pose, base_twist=twist, joint_names=EFFORT_JOINTS,
+        t=t, base_pose=pose, base_twist=twist, joint_names=EFFORT_JOINTS,
         joint_positions=positions, joint_velocities=velocities,
         joint_efforts=tuple(float(v) for v in st.applied_efforts),
         wrench_force=tuple(float(v) for v in st.sensor_force),

@@ -24,6 +24,7 @@ runner, which passes the World's t = k dt unrounded, differs from it only
 by that rounding (float noise).
 """
 
+import math
 import os
 
 from mobman_control.controller_node import STATE_FIELDS
@@ -39,6 +40,7 @@ from mobman_experiment.runner import run
 from mobman_sim.scenario import load_scenario
 from mobman_sim.sensors import read_sensors
 from mobman_sim.world import World
+
 import numpy as np
 import pytest
 from ros_fixtures import domain_id
@@ -117,12 +119,11 @@ def test_lockstep_matches_the_in_process_loop_bit_for_bit(over_ros):
 
 def test_lockstep_matches_the_runner(over_ros):
     """
-    The runner and the DDS run agree: exactly if the runner's t is the stamp's.
+    The runner (mobman-experiment's loop) and the DDS run record identical rows.
 
-    The runner passes the World's t = k dt; the controller gets the stamp,
-    t rounded to the nanosecond, which differs from k dt by up to an ulp in
-    about one step of eight. Through the contact that rounding grows to
-    about 1e-5 in a second; the metrics agree to 1e-3 (relative) then.
+    Both give the law t as a stamp carries it (whole nanoseconds, see
+    mobman_sim.sensors), so every recorded column and every metric but the
+    wall-clock ones is the same float.
     """
     rows, info, scenario, config, steps = over_ros
     result = run(scenario, config, duration=DURATION, record_every=10)
@@ -133,15 +134,12 @@ def test_lockstep_matches_the_runner(over_ros):
                         effort_limits=limits, sim_seconds=rec.calls * dt, wall_seconds=1.0)
     a, b = rec.as_matrix(), result.recorder.as_matrix()
     assert a.shape == b.shape
-    exact = np.array_equal(a, b, equal_nan=True)
-    print(f'runner vs DDS: identical = {exact}, max |difference| of the recorded '
-          f'columns = {np.nanmax(np.abs(a - b)):.3g}')
-    rel = 0.0 if exact else 1e-3
+    assert np.array_equal(a, b, equal_nan=True), np.nanmax(np.abs(a - b))
     compared = 0
     for key, value in result.metrics.items():
         if key in ('wall_seconds', 'real_time_factor', 'steps_per_second') or \
                 not isinstance(value, float):
             continue
-        assert m[key] == pytest.approx(value, rel=rel, abs=1e-9, nan_ok=True), key
+        assert m[key] == value or (math.isnan(m[key]) and math.isnan(value)), key
         compared += 1
     assert compared > 10
