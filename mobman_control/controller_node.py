@@ -168,16 +168,19 @@ class ControllerNode(Node):
         # Counters and status (also in the diagnostics).
         self.cycles = 0
         self.refused = {'stale': 0, 'non_finite': 0, 'missing_joint': 0,
-                        'wrong_frame': 0, 'timeout': 0}
+                        'wrong_frame': 0, 'timeout': 0, 'future': 0, 'out_of_order': 0,
+                        'bad_length': 0, 'duplicate_joint': 0, 'law_fault': 0}
         self.last_tau = list(self._zeros)
-        self._last_ns = None
-        self._last_good_time = None
+        self._last_ns = None               # the last stamp answered (each is answered once)
+        self._law_ns = None                # the last stamp the law ran on
+        self._last_good_time = None        # node clock at that cycle
         self._level = None
         self._message = 'waiting for state'
         self._stale_sent = False
         self._diag_period_ns = 1_000_000_000
         self._last_diag_ns = None
         self._start_ns = self.get_clock().now().nanoseconds
+        self._watch_ns = self._start_ns    # the watchdog counts state_timeout from here
         self.create_timer(0.02, self._watchdog)
         self.get_logger().info(
             f'controller ready: scenario {path}, dt {self.dt} s, config variant '
@@ -230,6 +233,8 @@ class ControllerNode(Node):
             missing = [n for n in self._arm_joints if n not in where]
             self._js_index = None if missing else [where[n] for n in self._arm_joints]
             self._js_missing = missing
+            self._js_duplicates = sorted({n for n in names if names.count(n) > 1}) \
+                if len(where) != len(names) else []
         return self._js_index
 
     def _cycle(self, ns, js, odom, wrench):
@@ -239,19 +244,25 @@ class ControllerNode(Node):
             # again until one arrives): leave this stamp unanswered.
             self._set_status(_WARN, 'no subscriber on effort_commands yet')
             return
-        if self._last_ns is not None and ns <= self._last_ns:
-            if ns == self._last_ns:
-                return                      # a repeated state: already answered
-            self.get_logger().warning('time went backwards: resetting the law')
-            self.law.reset()
-            self._sync.clear()              # stamps of the old run would linger
+        if ns == self._last_ns:
+            return                          # a repeated state: already answered
         self._last_ns = ns
         config = self._live.take()
         if config is not None:
             self.law.set_config(config)
         self.state_timeout = self.get_parameter('state_timeout').value
 
-        reason, kind = self._check(ns, js, wrench)
+        now = self.get_clock().now().nanoseconds
+        reason, kind = self._check(ns, now, js, wrench)
+        if reason is None and self._law_ns is not None and ns < self._law_ns:
+            if self._last_good_time is not None and now < self._last_good_time:
+                # Stamps and the clock both went back: the simulator was reset.
+                self.get_logger().warning('time went backwards: resetting the law')
+                self.law.reset()
+                self._sync.clear()          # stamps of the old run would linger
+            else:
+                reason, kind = (f'out-of-order stamp: {(self._law_ns - ns) * 1e-9:.6f} s '
+                                'older than the last state used', 'out_of_order')
         if reason is None:
             p = odom.pose.pose.position
             o = odom.pose.pose.orientation
@@ -259,51 +270,84 @@ class ControllerNode(Node):
             idx = self._js_index
             pos, vel = js.position, js.velocity
             f = wrench.wrench.force
+            lin, ang = tw.linear, tw.angular
+            arm_pos, arm_vel = [pos[i] for i in idx], [vel[i] for i in idx]
+            # Every value used, as received: an infinite quaternion entry can still give
+            # a finite yaw, so checking the measurement alone is not enough.
+            used = (p.x, p.y, o.x, o.y, o.z, o.w, lin.x, lin.y, ang.z, f.x, f.y, f.z,
+                    *arm_pos, *arm_vel)
             try:
-                lin, ang = tw.linear, tw.angular
+                if not all(math.isfinite(v) for v in used):
+                    raise MeasurementError('non-finite value in the state or the wrench')
                 meas = from_sensors(stamp_seconds(ns), (p.x, p.y, p.z, o.x, o.y, o.z, o.w),
                                     (lin.x, lin.y, lin.z, ang.x, ang.y, ang.z),
-                                    [pos[i] for i in idx], [vel[i] for i in idx],
-                                    (f.x, f.y, f.z), self.tool_mass)
-            except MeasurementError as exc:
+                                    arm_pos, arm_vel, (f.x, f.y, f.z), self.tool_mass)
+            except (MeasurementError, ArithmeticError) as exc:
                 reason, kind = str(exc), 'non_finite'
+        if reason is None:
+            self._law_ns = ns
+            tau, reason = self._run_law(meas)
+            kind = 'law_fault'
         if reason is not None:
             self.refused[kind] += 1
             self._publish_command(self._zeros)
             self._set_status(_ERROR, reason)
             return
-        tau = self.law.step(meas)
-        if not all(math.isfinite(v) for v in tau):
-            self.refused['non_finite'] += 1
-            self._publish_command(self._zeros)
-            self._set_status(_ERROR, 'the law returned a non-finite effort')
-            return
         self.cycles += 1
-        self._last_good_time = self.get_clock().now().nanoseconds
+        self._last_good_time = self._watch_ns = now
         self._stale_sent = False
-        self._publish_command(tau.tolist())
+        self._publish_command(tau)
         if self._publish_state:
             self._publish_telemetry(meas, tau)
         self._set_status(_OK, 'ok')
 
-    def _check(self, ns, js, wrench):
+    def _run_law(self, meas):
+        """
+        Step the law; return (efforts, None), or (None, reason) after resetting it.
+
+        An exception of the arithmetic, or a non-finite effort or state (a
+        state far outside what the law was made for), resets the law: its
+        integrators would otherwise stay NaN and refuse every later state.
+        """
+        law = self.law
+        try:
+            tau = law.step(meas).tolist()
+        except (ArithmeticError, ValueError) as exc:
+            why = f'the law failed ({type(exc).__name__}: {exc})'
+        else:
+            # One sum: finite unless a value is NaN or inf (or they overflow together).
+            total = (tau[0] + tau[1] + tau[2] + tau[3] + tau[4] + law.eta + law.omega_hat
+                     + law.force_integral + sum(law.c_hat.tolist()) + sum(law.w_hat.tolist())
+                     + sum(law.mu.tolist()) + sum(law.vartheta.tolist()))
+            if math.isfinite(total):
+                return tau, None
+            why = 'the law returned a non-finite effort or state'
+        law.reset()
+        return None, why + ': zero efforts, law reset'
+
+    def _check(self, ns, now, js, wrench):
         """Return (reason, counter) if the paired state must not be used, else (None, None)."""
-        now = self.get_clock().now().nanoseconds
         age = (now - ns) * 1e-9
-        if age > self.state_timeout:
+        if age > self.state_timeout or ns < 0:
             return (f'stale state: stamp {age:.3f} s old (state_timeout '
                     f'{self.state_timeout} s; use_sim_time with the simulator?)', 'stale')
+        if age < -self.state_timeout:
+            return (f'stamp {-age:.3f} s in the future of the node clock (state_timeout '
+                    f'{self.state_timeout} s)', 'future')
         if wrench.header.frame_id != self.sensor_frame:
             return (f'wrench in frame {wrench.header.frame_id!r}, expected '
                     f'{self.sensor_frame!r}', 'wrong_frame')
         idx = self._arm_index(js.name)
+        if self._js_duplicates:
+            return (f'joint name(s) repeated in joint_states: {", ".join(self._js_duplicates)}',
+                    'duplicate_joint')
         if idx is None:
             return (f'joint(s) missing from joint_states: {", ".join(self._js_missing)}',
                     'missing_joint')
-        top = max(idx)
-        if len(js.position) <= top or len(js.velocity) <= top:
-            return ('joint_states without a position or velocity for the arm joints',
-                    'missing_joint')
+        n = len(js.name)
+        if len(js.position) != n or len(js.velocity) != n:
+            return (f'joint_states with {n} names, {len(js.position)} positions and '
+                    f'{len(js.velocity)} velocities', 'bad_length')
         return None, None
 
     # -- output --------------------------------------------------------------
@@ -328,7 +372,9 @@ class ControllerNode(Node):
 
     def _watchdog(self):
         now = self.get_clock().now().nanoseconds
-        since = self._last_good_time if self._last_good_time is not None else self._start_ns
+        if now < self._watch_ns:
+            self._watch_ns = now            # the clock went back (a reset): count from now
+        since = self._watch_ns
         if (now - since) * 1e-9 > self.state_timeout:
             if not self._stale_sent:
                 self.refused['timeout'] += 1

@@ -33,8 +33,9 @@ Modes (parameter ``mode``):
   latest command.
 
 A command with a non-finite value or the wrong length is refused (counted,
-throttled log); the last valid one is held for at most ``command_timeout``
-(sim s; 0 holds it forever), then the efforts are zero.
+throttled log); one beyond the world's effort limits is clipped to them
+(counted as ``commands_clipped``). The last valid one is held for at most
+``command_timeout`` (sim s; 0 holds it forever), then the efforts are zero.
 """
 
 import math
@@ -137,7 +138,8 @@ class SimNode(Node):
 
         self.counters = {'steps': 0, 'commands': 0, 'refused_non_finite': 0,
                          'refused_length': 0, 'lockstep_timeouts': 0,
-                         'command_timeouts': 0}
+                         'command_timeouts': 0, 'commands_clipped': 0}
+        self._limits = [float(v) for v in self.world.effort_limits]     # world order
         self._reset_command()
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._waiting = False          # lockstep: state published, command awaited
@@ -209,6 +211,8 @@ class SimNode(Node):
         out = [0.0] * 5
         for i, v in zip(self._perm, values):
             out[i] = v
+        if any(abs(v) > lim for v, lim in zip(out, self._limits)):
+            self.counters['commands_clipped'] += 1      # World.apply_efforts clips them
         return out
 
     def _refuse(self, counter, why):
