@@ -168,13 +168,14 @@ def sensor_rotation(q):
     y = z cross x completes the frame. At theta2 = pi/2 the sensor z axis
     points down.
     """
-    th, th1, th2 = q[2], q[3], q[4]
+    th, th1, th2 = float(q[2]), float(q[3]), float(q[4])
     ca, sa = math.cos(th + th1), math.sin(th + th1)
     c2, s2 = math.cos(th2), math.sin(th2)
-    z = np.array([c2 * ca, c2 * sa, -s2])
-    x = np.array([-s2 * ca, -s2 * sa, -c2])
-    y = np.cross(z, x)
-    return np.column_stack((x, y, z))
+    z0, z1, z2 = c2 * ca, c2 * sa, -s2
+    x0, x1, x2 = -s2 * ca, -s2 * sa, -c2
+    # y = z cross x, written out (np.cross costs ~50 us per call on 3-vectors)
+    y0, y1, y2 = z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0
+    return np.array([[x0, y0, z0], [x1, y1, z1], [x2, y2, z2]])
 
 
 def wrap_angle(a):
