@@ -160,7 +160,7 @@ def test_ill_conditioned_base_far_from_the_circle(name):
 
 @config_names
 def test_long_time_and_a_time_step_of_zero(name):
-    """t large (decay terms vanish) and repeated or backward times (h = 0)."""
+    """Large t (decay terms vanish) and repeated or backward times (h = 0)."""
     law = run(CONFIGS[name], t0=1e7, steps=10)
     for t in (1e7, 1e7, 5.0):
         assert_bounded(law, law.step(measurement(t)))
@@ -216,7 +216,7 @@ LAW_DEFECT = 'law.py: {}; fix proposed in the reliability report'
     'decay = 1.0 / (1.0 + t) ** 2 divides by zero at t = -1 (law.py:299); '
     'guard: use max(t, 0.0) in the decay'))
 def test_time_minus_one():
-    """t = -1 s (a negative stamp): the decay 1/(1+t)^2 divides by zero."""
+    """Time t = -1 s (a negative stamp): the decay 1/(1+t)^2 divides by zero."""
     law = ForceMotionLaw(CONFIGS['controller.yaml'], GEOMETRY, REFERENCE, DT)
     assert_bounded(law, law.step(measurement(-1.0)))
 
@@ -225,7 +225,7 @@ def test_time_minus_one():
     '(1.0 + t) ** 2 overflows for t > 1.3e154 (law.py:299); guard: as for t = -1, '
     'and compute the decay as (1 / (1 + t)) ** 2'))
 def test_time_beyond_1e154():
-    """t = 1e155 s: float ** raises OverflowError where * would give inf."""
+    """Time t = 1e155 s: float ** raises OverflowError where * would give inf."""
     law = ForceMotionLaw(CONFIGS['controller.yaml'], GEOMETRY, REFERENCE, DT)
     assert_bounded(law, law.step(measurement(1e155)))
 
@@ -237,7 +237,7 @@ def test_time_beyond_1e154():
     'are finite before committing them'))
 @pytest.mark.parametrize('name', sorted(CONFIGS))
 def test_tip_absurdly_far_out(name):
-    """x = y = 1e51 m: the efforts become NaN (the wheel scaling divides inf by inf)."""
+    """Tip at x = y = 1e51 m: the efforts become NaN (the wheel scaling divides inf by inf)."""
     run(CONFIGS[name], q=with_q(x=1e51, y=1e51), steps=3)
 
 
