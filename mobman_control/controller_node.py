@@ -169,7 +169,8 @@ class ControllerNode(Node):
         self.cycles = 0
         self.refused = {'stale': 0, 'non_finite': 0, 'missing_joint': 0,
                         'wrong_frame': 0, 'timeout': 0, 'future': 0, 'out_of_order': 0,
-                        'bad_length': 0, 'duplicate_joint': 0, 'law_fault': 0}
+                        'bad_length': 0, 'duplicate_joint': 0, 'implausible': 0,
+                        'law_fault': 0}
         self.last_tau = list(self._zeros)
         self._last_ns = None               # the last stamp answered (each is answered once)
         self._law_ns = None                # the last stamp the law ran on
@@ -286,8 +287,7 @@ class ControllerNode(Node):
                 reason, kind = str(exc), 'non_finite'
         if reason is None:
             self._law_ns = ns
-            tau, reason = self._run_law(meas)
-            kind = 'law_fault'
+            tau, reason, kind = self._run_law(meas)
         if reason is not None:
             self.refused[kind] += 1
             self._publish_command(self._zeros)
@@ -303,8 +303,10 @@ class ControllerNode(Node):
 
     def _run_law(self, meas):
         """
-        Step the law; return (efforts, None), or (None, reason) after resetting it.
+        Step the law; return (efforts, None, None) or (None, reason, counter).
 
+        A state beyond the law's plausibility bounds is refused by the law
+        itself (MeasurementError) with its states kept.
         An exception of the arithmetic, or a non-finite effort or state (a
         state far outside what the law was made for), resets the law: its
         integrators would otherwise stay NaN and refuse every later state.
@@ -312,6 +314,8 @@ class ControllerNode(Node):
         law = self.law
         try:
             tau = law.step(meas).tolist()
+        except MeasurementError as exc:
+            return None, f'{exc}: zero efforts, law states kept', 'implausible'
         except (ArithmeticError, ValueError) as exc:
             why = f'the law failed ({type(exc).__name__}: {exc})'
         else:
@@ -320,10 +324,10 @@ class ControllerNode(Node):
                      + law.force_integral + sum(law.c_hat.tolist()) + sum(law.w_hat.tolist())
                      + sum(law.mu.tolist()) + sum(law.vartheta.tolist()))
             if math.isfinite(total):
-                return tau, None
+                return tau, None, None
             why = 'the law returned a non-finite effort or state'
         law.reset()
-        return None, why + ': zero efforts, law reset'
+        return None, why + ': zero efforts, law reset', 'law_fault'
 
     def _check(self, ns, now, js, wrench):
         """Return (reason, counter) if the paired state must not be used, else (None, None)."""

@@ -29,6 +29,7 @@ import numpy as np
 
 from . import kinematics as kin
 from .chained import base_terms
+from .measurement import MeasurementError
 from .params import Config
 
 
@@ -83,6 +84,36 @@ class _Gains:
 def _clip(x, lo, hi):
     """Return x clipped to [lo, hi] (as np.clip; the builtins min and max are slow)."""
     return lo if x < lo else hi if x > hi else x
+
+
+# Beyond these the inputs are not a state of this robot (a sensor fault, a
+# corrupted message): the law refuses them before touching any state, where
+# products of them would otherwise overflow (docs/reliability.md).
+PLAUSIBLE_POSITION = 1e4      # |x|, |y| (m)
+PLAUSIBLE_ANGLE = 1e6         # |theta| (rad, unwrapped), and |theta1|, |theta2|
+PLAUSIBLE_STROKE = 10.0       # |theta3| (m)
+PLAUSIBLE_RATE = 1e3          # every entry of q_dot (m/s, rad/s)
+PLAUSIBLE_FORCE = 1e5         # every entry of the contact force (N)
+PLAUSIBLE_TIME = 1e11         # 0 <= t (s); wall-clock stamps (~1.8e9 s) are plausible
+
+
+def implausible(t, q, q_dot, force):
+    """Return why the inputs cannot be a state of the robot, or None."""
+    if not 0.0 <= t <= PLAUSIBLE_TIME:
+        return f't = {t!r} s is outside [0, {PLAUSIBLE_TIME:g}]'
+    x, y, th, th1, th2, th3 = q
+    if not (abs(x) <= PLAUSIBLE_POSITION and abs(y) <= PLAUSIBLE_POSITION):
+        return f'base position ({x!r}, {y!r}) beyond {PLAUSIBLE_POSITION:g} m'
+    if not (abs(th) <= PLAUSIBLE_ANGLE and abs(th1) <= PLAUSIBLE_ANGLE
+            and abs(th2) <= PLAUSIBLE_ANGLE and abs(th3) <= PLAUSIBLE_STROKE):
+        return f'joint or heading value beyond its plausible range in q = {q!r}'
+    for v in q_dot:
+        if not abs(v) <= PLAUSIBLE_RATE:
+            return f'a rate of {v!r} is beyond {PLAUSIBLE_RATE:g}'
+    for v in force:
+        if not abs(v) <= PLAUSIBLE_FORCE:
+            return f'a contact force component of {v!r} N is beyond {PLAUSIBLE_FORCE:g} N'
+    return None
 
 
 def _floats(v):
@@ -185,6 +216,9 @@ class ForceMotionLaw:
         q_dot = _floats(meas.q_dot)
         dx, dy, dth, dth1, dth2, dth3 = q_dot
         fx, fy, fz = _floats(meas.force)
+        why = implausible(t, (x, y, th, th1, th2, th3), q_dot, (fx, fy, fz))
+        if why is not None:
+            raise MeasurementError('implausible measurement, refused: ' + why)
         if self.t_prev is None:
             h = self.dt
         else:
@@ -486,8 +520,9 @@ class ForceMotionLaw:
         wheel = wheel_l if wheel_l > wheel_r else wheel_r
         wheel_sat = wheel > 1.0
         if wheel_sat:
-            tau[0] /= wheel
-            tau[1] /= wheel
+            # The division can leave the larger wheel an ulp above its limit.
+            tau[0] = _clip(tau[0] / wheel, -lim[0], lim[0])
+            tau[1] = _clip(tau[1] / wheel, -lim[1], lim[1])
         arm_sat = False
         for i in (2, 3, 4):
             if abs(tau[i]) > lim[i]:

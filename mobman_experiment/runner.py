@@ -28,7 +28,7 @@ import time
 
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
-from mobman_control.measurement import from_sensors
+from mobman_control.measurement import from_sensors, MeasurementError
 from mobman_sim.sensors import read_sensors
 from mobman_sim.world import World
 import numpy as np
@@ -113,7 +113,10 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
                 received = inject(readings)
             if received is not None:
                 meas = measurement_of(received, geometry.tool_mass)
-                tau = law.step(meas)
+                try:
+                    tau = law.step(meas)
+                except MeasurementError:
+                    tau = np.zeros(5)  # refused as implausible: no push, states kept
                 if not np.all(np.isfinite(tau)):
                     tau = np.zeros(5)  # the world refuses non-finite efforts; stop pushing
             world.apply_efforts(tau)

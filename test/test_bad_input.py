@@ -273,9 +273,9 @@ def test_controller_odom_and_wrench_property(controller, readings, data):
         lin, ang, f = odom.twist.twist.linear, odom.twist.twist.angular, wrench.wrench.force
         used = [p.x, p.y, o.x, o.y, o.z, o.w, lin.x, lin.y, ang.z, f.x, f.y, f.z]
         if not all(math.isfinite(v) for v in used):
-            assert kind in ('non_finite', 'law_fault')
+            assert kind in ('non_finite', 'implausible', 'law_fault')
         else:
-            assert kind in (None, 'non_finite', 'law_fault')
+            assert kind in (None, 'non_finite', 'implausible', 'law_fault')
     assert_recovers(controller, readings)
 
 
@@ -377,8 +377,8 @@ def test_watchdog_after_the_clock_jumps_back(controller, readings):
 
 
 @pytest.mark.parametrize('x, dx', [(1e160, 0.0), (2.0, 1e100), (2.0, 1e200)])
-def test_a_law_fault_resets_the_law_and_the_node_recovers(controller, readings, x, dx):
-    """A finite but absurd state that makes the law fail: zeros, counted, law reset."""
+def test_an_absurd_state_is_refused_and_the_node_recovers(controller, readings, x, dx):
+    """A finite but absurd state: the law refuses it, zeros go out, counted, states kept."""
     assert_recovers(controller, readings)
     ns = next_ns(controller)
     js, odom, wrench = good_messages(readings, ns)
@@ -393,9 +393,9 @@ def test_a_law_fault_resets_the_law_and_the_node_recovers(controller, readings, 
         ns = next_ns(controller)
         for msg in (js, odom, wrench):
             stamp_of(ns, msg.header)
-    assert kind == 'law_fault', controller.status
-    assert 'law reset' in controller.status[1]
-    assert controller.law.t_prev is None                  # reset: the next step starts it
+    assert kind == 'implausible', controller.status
+    assert 'law states kept' in controller.status[1]
+    assert controller.law.t_prev is not None              # not reset: its states are kept
     assert_recovers(controller, readings)
 
 

@@ -118,7 +118,7 @@ def _pair(config, geometry=None, reference=None, dt=1e-3):
 
 def _random_measurements(rng, n):
     """Yield a random walk of admissible measurements with irregular periods."""
-    t = 0.0
+    t = 1.0                      # stays >= 0 (the law refuses negative stamps)
     q = np.array([2.0, 0.1, 0.05, 0.5 * math.pi, 0.5 * math.pi, 0.1])
     for k in range(n):
         # mostly 1 ms; sometimes a repeated stamp, a long gap (clipped) or a step back

@@ -24,10 +24,9 @@ config/controller.yaml and config/controller_paper.yaml, both with
 saturate_efforts: five finite efforts within effort_limits and finite
 states after every step.
 
-The tests marked xfail(strict=True) are defects of mobman_control/law.py
-at absurd but finite inputs; each names the expression that fails. The
-controller node guards against them (test_bad_input.py): it resets the law
-and publishes zeros.
+Inputs beyond the law's plausibility bounds (absurd but finite values whose
+products would overflow) are refused with MeasurementError before any state
+changes; the controller node then publishes zeros (test_bad_input.py).
 """
 
 import math
@@ -36,9 +35,11 @@ from hypothesis import given
 from hypothesis import settings
 from hypothesis import strategies as st
 from mobman_control.law import ForceMotionLaw
+from mobman_control.law import implausible
 from mobman_control.law import Reference
 from mobman_control.law_setup import law_setup
 from mobman_control.measurement import Measurement
+from mobman_control.measurement import MeasurementError
 from mobman_control.params import load_config
 from mobman_control.ros_params import package_file
 from mobman_sim.scenario import load_scenario
@@ -49,8 +50,7 @@ import pytest
 GEOMETRY, REFERENCE, DT = law_setup(load_scenario(paper_scenario_path()))
 CONFIGS = {name: load_config(package_file('config', name), overrides={'saturate_efforts': True})
            for name in ('controller.yaml', 'controller_paper.yaml')}
-# x / (|x| / limit) can exceed the limit by an ulp (test_wheel_scaling_stays_within_the_limit).
-ULP = 1e-12
+ULP = 0.0   # the wheel scaling clips exactly (test_wheel_scaling_stays_within_the_limit)
 HALF_PI = 0.5 * math.pi
 NOMINAL_Q = (2.0, 0.0, HALF_PI, HALF_PI, HALF_PI, 0.1)
 NOMINAL_F = (0.0, 0.0, 10.0)
@@ -82,6 +82,25 @@ def assert_bounded(law, tau):
     assert not bad, bad
 
 
+def step_checked(law, meas):
+    """
+    Step the law: bounded efforts, or a refusal of an implausible input.
+
+    The law refuses (MeasurementError) only inputs beyond its plausibility
+    bounds (law.implausible), and then leaves every state as it was.
+    """
+    before = states(law)
+    try:
+        tau = law.step(meas)
+    except MeasurementError:
+        assert implausible(meas.t, meas.q.tolist(), meas.q_dot.tolist(),
+                           meas.force.tolist()) is not None
+        assert states(law) == before
+        return None
+    assert_bounded(law, tau)
+    return tau
+
+
 def run(config, q=NOMINAL_Q, q_dot=(0.0,) * 6, force=NOMINAL_F, steps=50, reference=REFERENCE,
         t0=0.0, w_hat=None):
     """Step a fresh law ``steps`` times on one state; check every step; return the law."""
@@ -89,8 +108,7 @@ def run(config, q=NOMINAL_Q, q_dot=(0.0,) * 6, force=NOMINAL_F, steps=50, refere
     if w_hat is not None:
         law.w_hat[:] = w_hat
     for k in range(steps):
-        tau = law.step(measurement(t0 + k * DT, q, q_dot, force))
-        assert_bounded(law, tau)
+        step_checked(law, measurement(t0 + k * DT, q, q_dot, force))
     return law
 
 
@@ -163,7 +181,7 @@ def test_long_time_and_a_time_step_of_zero(name):
     """Large t (decay terms vanish) and repeated or backward times (h = 0)."""
     law = run(CONFIGS[name], t0=1e7, steps=10)
     for t in (1e7, 1e7, 5.0):
-        assert_bounded(law, law.step(measurement(t)))
+        step_checked(law, measurement(t))
 
 
 def admissible():
@@ -192,7 +210,7 @@ def test_random_admissible_states(name, t0, seq):
     """A sequence of random admissible states: bounded after every step."""
     law = ForceMotionLaw(CONFIGS[name], GEOMETRY, REFERENCE, DT)
     for k, (q, q_dot, force) in enumerate(seq):
-        assert_bounded(law, law.step(measurement(t0 + k * DT, q, q_dot, force)))
+        step_checked(law, measurement(t0 + k * DT, q, q_dot, force))
 
 
 @settings(max_examples=80, deadline=None)
@@ -205,77 +223,52 @@ def test_random_inadmissible_finite_states(name, t0, seq, dts):
     t = t0
     for (q, q_dot, force), h in zip(seq, dts):
         t += h
-        assert_bounded(law, law.step(measurement(t, q, q_dot, force)))
+        step_checked(law, measurement(t, q, q_dot, force))
 
 
 # -- defects of law.py at absurd inputs (the node resets the law and sends zeros) ---------
-LAW_DEFECT = 'law.py: {}; fix proposed in the reliability report'
+def refused(law, meas):
+    """Check that the law refuses meas with MeasurementError and keeps its states."""
+    before = states(law)
+    with pytest.raises(MeasurementError, match='implausible'):
+        law.step(meas)
+    assert states(law) == before
 
 
-@pytest.mark.xfail(strict=True, raises=ZeroDivisionError, reason=LAW_DEFECT.format(
-    'decay = 1.0 / (1.0 + t) ** 2 divides by zero at t = -1 (law.py:299); '
-    'guard: use max(t, 0.0) in the decay'))
-def test_time_minus_one():
-    """Time t = -1 s (a negative stamp): the decay 1/(1+t)^2 divides by zero."""
+@pytest.mark.parametrize('t', [-1.0, -1e-9, 1e155])
+def test_time_outside_its_range_is_refused(t):
+    """A negative stamp, or t = 1e155 s (where (1 + t)^2 would overflow), is refused."""
     law = ForceMotionLaw(CONFIGS['controller.yaml'], GEOMETRY, REFERENCE, DT)
-    assert_bounded(law, law.step(measurement(-1.0)))
+    law.step(measurement(0.0))
+    refused(law, measurement(t))
+    assert_bounded(law, law.step(measurement(DT)))     # and the next good state works
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError, reason=LAW_DEFECT.format(
-    '(1.0 + t) ** 2 overflows for t > 1.3e154 (law.py:299); guard: as for t = -1, '
-    'and compute the decay as (1 / (1 + t)) ** 2'))
-def test_time_beyond_1e154():
-    """Time t = 1e155 s: float ** raises OverflowError where * would give inf."""
-    law = ForceMotionLaw(CONFIGS['controller.yaml'], GEOMETRY, REFERENCE, DT)
-    assert_bounded(law, law.step(measurement(1e155)))
-
-
-@pytest.mark.xfail(strict=True, reason=LAW_DEFECT.format(
-    'tip 1e51 m out: vhd4 ~ l0 eta_dot ~ 1e54 * 1e102 and vhd4 * vhd4 overflows in '
-    'vhd_norm (law.py:284), then inf/inf = NaN in the robust term; guard: refuse or '
-    'hold the states when the input is beyond a plausibility bound, check the states '
-    'are finite before committing them'))
 @pytest.mark.parametrize('name', sorted(CONFIGS))
-def test_tip_absurdly_far_out(name):
-    """Tip at x = y = 1e51 m: the efforts become NaN (the wheel scaling divides inf by inf)."""
-    run(CONFIGS[name], q=with_q(x=1e51, y=1e51), steps=3)
+@pytest.mark.parametrize('q, q_dot, force', [
+    (with_q(x=1e51, y=1e51), (0.0,) * 6, NOMINAL_F),     # products of these overflow
+    (with_q(x=1e160, y=1e160), (0.0,) * 6, NOMINAL_F),
+    (with_q(theta3=1e171), (0.0,) * 6, NOMINAL_F),
+    (NOMINAL_Q, (1e77,) * 6, NOMINAL_F),
+    (NOMINAL_Q, (1e200,) * 6, NOMINAL_F),
+    (NOMINAL_Q, (0.0,) * 6, (1e78, 1e78, 1e78)),
+])
+def test_absurd_inputs_are_refused_before_any_state_changes(name, q, q_dot, force):
+    """Inputs whose products overflow are refused; the law then carries on."""
+    law = ForceMotionLaw(CONFIGS[name], GEOMETRY, REFERENCE, DT)
+    law.step(measurement(0.0))
+    refused(law, measurement(DT, q, q_dot, force))
+    assert_bounded(law, law.step(measurement(2 * DT)))
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError, reason=LAW_DEFECT.format(
-    's_phi_norm ** 2 raises OverflowError in omega_hat_dot (law.py:320) for a tip '
-    '1e160 m out, or theta3 = 1e171; guard: s_phi_norm * s_phi_norm (inf, no exception) '
-    'and the plausibility bound above'))
-@pytest.mark.parametrize('q', [with_q(x=1e160, y=1e160), with_q(theta3=1e171)])
-def test_s_phi_squared_overflows(q):
-    """The float power raises where a product would only overflow to inf."""
-    run(CONFIGS['controller.yaml'], q=q, steps=1)
+def test_the_plausibility_bounds_are_far_from_the_robot():
+    """A fast, far, hard-pressed but real state is not refused."""
+    assert implausible(1.8e9, (5e3, -5e3, 1e5, 10.0, -10.0, 1.0), (100.0,) * 6,
+                       (1e4, -1e4, 1e4)) is None
+    assert implausible(0.0, NOMINAL_Q, (0.0,) * 6, NOMINAL_F) is None
+    assert 'nan' in implausible(math.nan, NOMINAL_Q, (0.0,) * 6, NOMINAL_F)
 
 
-@pytest.mark.xfail(strict=True, reason=LAW_DEFECT.format(
-    'q_dot = 1e77: beta y3 ~ 1e154 and by * by * sig_norm * sig_norm in c_hat_dot '
-    '(law.py:311) and weight (law.py:310) give inf / inf = NaN; 1e200 raises '
-    'OverflowError at (urd2 - vd2) ** 2 (law.py:284); guard: the plausibility bound'))
-@pytest.mark.parametrize('q_dot', [(1e77,) * 6, (1e200,) * 6])
-def test_velocities_near_overflow(q_dot):
-    """Velocities whose squares' products overflow."""
-    run(CONFIGS['controller.yaml'], q_dot=q_dot, steps=3)
-
-
-@pytest.mark.xfail(strict=True, reason=LAW_DEFECT.format(
-    'force 1e78 N: det = a * d - b * b overflows to inf in _surface_rate_from_force '
-    '(law.py:473), the rate is inf / inf = NaN and W_hat becomes NaN; guard: scale J '
-    'by 1 / lambda before forming J^T J (the rate does not depend on that scale) or the '
-    'plausibility bound'))
-def test_force_near_overflow():
-    """A force whose J^T J determinant overflows (surface_from_force on)."""
-    run(CONFIGS['controller.yaml'], force=(1e78, 1e78, 1e78), steps=3)
-
-
-@pytest.mark.xfail(strict=True, reason=LAW_DEFECT.format(
-    'in _clip_efforts, tau[0] /= wheel with wheel = |tau| / limit can leave |tau| an ulp '
-    'above the limit (law.py:489-490): about one case in ten for wheel limits such as 7.3, '
-    '30 or 0.1 (none for 10 or 20); guard: set the larger wheel to copysign(limit, tau) '
-    'or clip both after the division'))
 def test_wheel_scaling_stays_within_the_limit():
     """The wheel pair scaled to a 7.3 N m limit must not exceed it (7.300000000000001)."""
     config = CONFIGS['controller.yaml'].replace(effort_limits=(7.3, 7.3, 20.0, 20.0, 30.0))
