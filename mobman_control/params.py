@@ -250,6 +250,20 @@ def paper_values():
     return {s.name: s.paper if s.paper is not None else s.default for s in SCHEMA}
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """A SafeLoader that refuses a key given twice in one mapping."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f'{key}: given twice', key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
 def load_config(path, node_name='controller', overrides=None):
     """
     Load a controller YAML in the ros__parameters layout, validated once.
@@ -259,7 +273,7 @@ def load_config(path, node_name='controller', overrides=None):
     """
     try:
         with open(path, encoding='utf-8') as f:
-            doc = yaml.safe_load(f)
+            doc = yaml.load(f, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader
     except yaml.YAMLError as exc:
         raise ConfigError(f'{path}: not valid YAML: {exc}') from None
     if not isinstance(doc, dict) or node_name not in doc:

@@ -47,7 +47,7 @@ def default_path(*parts):
     try:
         from ament_index_python.packages import get_package_share_directory
         return os.path.join(get_package_share_directory('mobman'), *parts)
-    except (ImportError, LookupError):
+    except (ImportError, LookupError, OSError):   # no ROS install: the source tree
         return path
 
 

@@ -36,8 +36,8 @@ import json
 import math
 import os
 
-from mobman_control.params import load_config
-from mobman_sim.scenario import load_scenario
+from mobman_control.params import ConfigError, load_config
+from mobman_sim.scenario import load_scenario, ScenarioError
 import yaml
 
 from .faults import faults_from_dict
@@ -52,28 +52,80 @@ class SweepError(ValueError):
     """The sweep file is invalid (says where)."""
 
 
-def load_sweep(path):
-    """Read and check a sweep file; return (duration, cases)."""
-    with open(path, encoding='utf-8') as f:
-        doc = yaml.safe_load(f)
+def load_sweep(path, scenario_path=None, controller_path=None):
+    """
+    Read and check a sweep file; return (duration, cases).
+
+    Every case is checked before any run starts: its name, duration, faults,
+    controller file and each ``set`` entry (the controller and the scenario
+    are built with the overrides, so a bad key or value names itself).
+    """
+    from .cli import default_path
+    try:
+        with open(path, encoding='utf-8') as f:
+            doc = yaml.safe_load(f)
+    except yaml.YAMLError as exc:
+        raise SweepError(f'{path}: not valid YAML: {exc}') from None
     if not isinstance(doc, dict) or not isinstance(doc.get('cases'), list):
         raise SweepError(f'{path}: expected a mapping with a list "cases"')
     unknown = sorted(set(doc) - {'duration', 'cases'})
     if unknown:
         raise SweepError(f'{path}: unknown key(s): {", ".join(unknown)}')
+    duration = _duration(doc.get('duration', 20.0), f'{path}: duration')
+    scenario_path = scenario_path or default_path('config', 'scenarios', 'paper.yaml')
+    controller_path = controller_path or default_path('config', 'controller.yaml')
     names = set()
     for i, case in enumerate(doc['cases']):
         if not isinstance(case, dict) or 'name' not in case:
             raise SweepError(f'{path}: cases[{i}] needs a name')
+        name = case['name']
+        if not isinstance(name, str) or not name:
+            raise SweepError(f'{path}: cases[{i}]: name must be a non-empty string')
+        where = f'{path}: cases[{i}] ({name})'
         bad = sorted(set(case) - CASE_KEYS)
         if bad:
-            raise SweepError(f'{path}: cases[{i}] ({case["name"]}): unknown key(s): '
-                             f'{", ".join(bad)}')
-        if case['name'] in names:
-            raise SweepError(f'{path}: case name {case["name"]!r} is used twice')
-        names.add(case['name'])
+            raise SweepError(f'{where}: unknown key(s): {", ".join(bad)}')
+        if name in names:
+            raise SweepError(f'{path}: case name {name!r} is used twice')
+        names.add(name)
+        if 'duration' in case:
+            _duration(case['duration'], f'{where}: duration')
         faults_from_dict(case.get('faults'))      # refuse bad faults before running
-    return float(doc.get('duration', 20.0)), doc['cases']
+        _check_case(case, where, scenario_path, controller_path)
+    return duration, doc['cases']
+
+
+def _duration(value, where):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+            0.0 < value < math.inf):
+        raise SweepError(f'{where}: expected a positive number of seconds, got {value!r}')
+    return float(value)
+
+
+def _sets(case, where):
+    sets = case.get('set') or []
+    if isinstance(sets, dict):
+        sets = [f'{k}={v}' for k, v in sets.items()]
+    if not isinstance(sets, list) or not all(isinstance(v, str) for v in sets):
+        raise SweepError(f'{where}: set must be a list of KEY=VALUE strings, got {sets!r}')
+    return sets
+
+
+def _check_case(case, where, scenario_path, controller_path):
+    """Build the case's controller config and scenario once, as the run will."""
+    from .cli import default_path, split_overrides
+    try:
+        c_over, s_over = split_overrides(_sets(case, where))
+        ctrl = case.get('controller')
+        path = default_path('config', ctrl) if ctrl else controller_path
+        if not os.path.exists(path):
+            raise SweepError(f'{where}: controller file {ctrl or path} not found')
+        load_config(path, overrides=c_over)
+        load_scenario(scenario_path, s_over)
+    except (ConfigError, ScenarioError, ValueError, yaml.YAMLError) as exc:
+        if isinstance(exc, SweepError):
+            raise
+        raise SweepError(f'{where}: {exc}') from None
 
 
 def case_folder(out, name):
@@ -86,9 +138,7 @@ def run_case(job):
     """Run one case in this process; return (name, metrics)."""
     from .cli import default_path, split_overrides
     case, duration, out, scenario_path, controller_path = job
-    sets = case.get('set') or []
-    if isinstance(sets, dict):
-        sets = [f'{k}={v}' for k, v in sets.items()]
+    sets = _sets(case, case['name'])
     c_over, s_over = split_overrides(sets)
     scenario = load_scenario(scenario_path, s_over)
     ctrl = case.get('controller')
@@ -150,7 +200,7 @@ def table(results):
 
 def run_sweep(path, out, scenario_path, controller_path, jobs=2):
     """Run every case of a sweep file; write and return the table."""
-    duration, cases = load_sweep(path)
+    duration, cases = load_sweep(path, scenario_path, controller_path)
     work = [(c, duration, out, scenario_path, controller_path) for c in cases]
     os.makedirs(out, exist_ok=True)
     if jobs > 1:

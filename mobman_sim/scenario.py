@@ -258,7 +258,10 @@ def _apply_override(raw, dotted, value):
             if dataclasses.is_dataclass(names[part].type):
                 raise ScenarioError(dotted, 'is a section, not a value')
             if isinstance(value, str) and names[part].type is not str:
-                value = yaml.safe_load(value)
+                try:
+                    value = yaml.safe_load(value)
+                except yaml.YAMLError:
+                    raise ScenarioError(dotted, f'{value!r} is not a YAML value') from None
             node[part] = value
             return
         sub = names[part].type
@@ -307,7 +310,10 @@ def load_scenario(path, overrides=None):
     values are parsed as YAML scalars, so ``'0.06'`` becomes a number.
     """
     with open(path, 'r', encoding='utf-8') as f:
-        raw = yaml.safe_load(f)
+        try:
+            raw = yaml.safe_load(f)
+        except yaml.YAMLError as exc:
+            raise ScenarioError(str(path), f'not valid YAML: {exc}') from None
     return scenario_from_dict(raw, overrides)
 
 

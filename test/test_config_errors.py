@@ -18,8 +18,8 @@ Bad parameters and files: a clear error naming the key, nothing half-applied.
 Controller YAML files (``params.load_config``), scenario files
 (``mobman_sim.scenario``), sweep files (``mobman_experiment.sweep``) and
 ``ros2 param set`` through the controller node's parameter services. Tests
-marked xfail(strict=True) are defects of files outside this change
-(scenario.py, sweep.py, params.py), described in the reliability report.
+covering loader gaps that were found by this file (a repeated key, a
+broken scenario file or override, unchecked sweep cases) now pass.
 """
 
 import math
@@ -157,9 +157,6 @@ def test_node_only_keys_are_left_to_the_node(tmp_path):
     assert load_config(path).k0 == 7.0
 
 
-@pytest.mark.xfail(strict=True, reason='params.load_config uses yaml.safe_load, which keeps '
-                   'the last of two equal keys without a word; fix: a SafeLoader whose '
-                   'construct_mapping refuses a repeated key, naming it')
 def test_repeated_key_is_refused(tmp_path):
     """k0 given twice (a merge gone wrong): the error names k0."""
     config_error(tmp_path, 'controller:\n  ros__parameters:\n    k0: 5.0\n    k0: 50.0\n')
@@ -241,9 +238,6 @@ def test_scenario_empty_or_wrong_layout_is_named(tmp_path, text, key):
     assert info.value.key == key
 
 
-@pytest.mark.xfail(strict=True, raises=yaml.YAMLError, reason='scenario.load_scenario lets '
-                   'yaml.YAMLError through (no ScenarioError, no file name in the message); '
-                   'fix: catch it and raise ScenarioError(path, ...)')
 def test_scenario_malformed_yaml_is_a_scenario_error(tmp_path):
     """A broken file gives the ScenarioError callers catch."""
     with pytest.raises(ScenarioError):
@@ -285,10 +279,6 @@ def test_scenario_random_override_applied_or_named(key, value):
     assert got == value or (isinstance(value, str) and got == yaml.safe_load(value))
 
 
-@pytest.mark.xfail(strict=True, raises=yaml.YAMLError, reason='scenario._apply_override parses '
-                   'a string override with yaml.safe_load and lets its YAMLError through '
-                   '(--set surface.alpha=[ gives a parser traceback); fix: catch it and '
-                   'raise ScenarioError(dotted, ...)')
 @pytest.mark.parametrize('text', ['[', '{a', 'a: b: c'])
 def test_scenario_override_that_is_not_yaml_is_named(text):
     """A --set value that YAML cannot parse: a ScenarioError naming the key."""
@@ -312,12 +302,6 @@ def test_sweep_errors_name_the_key(tmp_path, text, words):
     assert isinstance(info.value, (SweepError, ValueError))
 
 
-@pytest.mark.xfail(strict=True, reason='sweep.load_sweep checks names and faults only: '
-                   'a bad duration, a case set entry (unknown key, bad value, not a list), '
-                   'a missing controller file or a non-string name pass the check or fail '
-                   'with a bare ValueError/TypeError, and the set entries fail only inside '
-                   'the worker process; fix: validate each case with split_overrides, '
-                   'make_config/load_config and scenario_from_dict in load_sweep')
 @pytest.mark.parametrize('text, key', [
     ('duration: abc\ncases: [{name: a}]', 'duration'),
     ('cases: [{name: a, duration: -3}]', 'duration'),
