@@ -36,6 +36,12 @@ controller:
     k_force_integral: 2.0
     # force (N) above which the tip counts as in contact
     contact_threshold: 1.0
+    # time (s) below contact_threshold before the contact-loss mode starts
+    contact_loss_delay: 0.02
+    # speed (m/s) of the tip towards the surface in the contact-loss mode
+    approach_speed: 0.05
+    # gain (N s/m) on the normal speed error in the contact-loss mode
+    approach_gain: 50.0
     # initial estimate of the surface parameter alpha (W_hat = [a, a])
     surface_initial: 0.005
     # rate (1/s) of the normalised force-direction surface estimator
@@ -70,5 +76,7 @@ controller:
     drop_measured_acceleration: true
     # add the surface-error compensation tau_h of (40)
     use_tau_h: false
+    # out of contact for contact_loss_delay, re-approach the surface at approach_speed along the estimated normal instead of pushing with the force terms
+    contact_loss_mode: true
     # project W_hat, omega_hat and c_hat to their bounds, floor the leakage and boundary layer
     adaptive_projection: true

@@ -62,6 +62,7 @@ class Telemetry:
     omega_hat: float = 0.0
     sigma_norm: float = 0.0
     in_contact: bool = False
+    approaching: bool = False     # the contact-loss mode is re-approaching the surface
     saturated: bool = False
     tau_unsat: np.ndarray = None  # efforts before saturation (5)
     u: np.ndarray = None          # measured u (5)
@@ -149,6 +150,7 @@ class ForceMotionLaw:
         self.mu = np.zeros(4)                   # mu_dot = u~1, (30)
         self.vartheta = np.zeros(5)             # (29), base entries stay 0
         self.force_integral = 0.0
+        self.out_of_contact = 0.0               # time below contact_threshold (s)
         self.c_hat = np.array(cfg.c_hat_initial, dtype=float)   # (43)
         self.w_hat = np.full(2, cfg.surface_initial)             # W_hat = [a, a]
         self.omega_hat = 0.0                    # (42)
@@ -380,6 +382,14 @@ class ForceMotionLaw:
         normal_cmd = -ref.force + p.k_lambda * e_lam
         if p.force_integral:
             normal_cmd += p.k_force_integral * self.force_integral
+        # Contact-loss mode: out of contact for longer than contact_loss_delay,
+        # the normal channel drives the tip's speed along the estimated normal,
+        # J2 u, to -approach_speed instead of pushing with the force terms.
+        self.out_of_contact = 0.0 if in_contact else self.out_of_contact + h
+        approaching = p.contact_loss_mode and self.out_of_contact > p.contact_loss_delay
+        if approaching:
+            v_n = j2_0 * u0 + j2_1 * u1 + j2_2 * u2 + j2_3 * u3 + j2_4 * u4
+            normal_cmd = -p.approach_gain * (v_n + p.approach_speed)
         ks0, ks1, ks2, ks3, ks4 = p.k_sigma
         th0, th1_, th2_, th3_, th4 = tau_h
         f0 = -weight * sg0 - ks0 * sg0 - a11 + j2_0 * normal_cmd - th0   # A1 = (a11, s3) (39)
@@ -407,7 +417,8 @@ class ForceMotionLaw:
             mu = self.mu
             mu[0], mu[1], mu[2], mu[3] = mu0 + h * ut0, mu1 + h * ut1, mu2 + h * ut2, mu3 + h * ut3
         vt = self.vartheta
-        vt[2], vt[3], vt[4] = vt2 + h * vd2, vt3 + h * vd3, vt4 + h * vd4
+        if not approaching:                # (29) holds while re-approaching
+            vt[2], vt[3], vt[4] = vt2 + h * vd2, vt3 + h * vd3, vt4 + h * vd4
         if p.force_integral and in_contact and not (aw and abs(tau_unsat[4]) >
                                                     p.effort_limits[4]):
             self.force_integral += h * e_lam
@@ -446,6 +457,7 @@ class ForceMotionLaw:
         tel.omega_hat = omega_hat
         tel.sigma_norm = sig_norm
         tel.in_contact = in_contact
+        tel.approaching = approaching
         tel.saturated = saturated
         return np.array(tau)
 

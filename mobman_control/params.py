@@ -92,6 +92,12 @@ SCHEMA = (
          'integral gain on the force error along the estimated normal (1/s)', paper=0.0),
     Spec('contact_threshold', 'double', 1.0, 0.0, 1e3,
          'force (N) above which the tip counts as in contact', paper=1.0),
+    Spec('contact_loss_delay', 'double', 0.02, 0.0, 10.0,
+         'time (s) below contact_threshold before the contact-loss mode starts', paper=None),
+    Spec('approach_speed', 'double', 0.05, 0.0, 1.0,
+         'speed (m/s) of the tip towards the surface in the contact-loss mode', paper=None),
+    Spec('approach_gain', 'double', 50.0, 0.0, 1e4,
+         'gain (N s/m) on the normal speed error in the contact-loss mode', paper=None),
     # Surface estimate.
     Spec('surface_initial', 'double', 0.005, 1e-6, 10.0,
          'initial estimate of the surface parameter alpha (W_hat = [a, a])', live=False,
@@ -137,6 +143,10 @@ SCHEMA = (
          'algebraic loop)', paper=False),
     Spec('use_tau_h', 'bool', False,
          description='add the surface-error compensation tau_h of (40)', paper=True),
+    Spec('contact_loss_mode', 'bool', True,
+         description='out of contact for contact_loss_delay, re-approach the surface at '
+         'approach_speed along the estimated normal instead of pushing with the force terms',
+         paper=False),
     Spec('adaptive_projection', 'bool', True,
          description='project W_hat, omega_hat and c_hat to their bounds, floor the '
          'leakage and boundary layer', paper=False),

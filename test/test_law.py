@@ -109,3 +109,36 @@ def test_surface_estimate_from_force_direction_converges_on_a_static_contact():
     assert abs(law.w_hat[0] - alpha) < 1e-3 * alpha
     # chi_y = d = 0.5 here: W2 is observable too and converges.
     assert abs(law.w_hat[1] - alpha) < 1e-3 * alpha
+
+
+def test_contact_loss_mode_starts_after_its_delay_and_holds_the_force_filter():
+    """Out of contact for contact_loss_delay: the law re-approaches, vartheta is held."""
+    cfg = make_config()
+    law = ForceMotionLaw(cfg, G, Reference(), 1e-3)
+    q = np.array([2.0, 0.0, 0.0, 0.5 * math.pi, 0.5 * math.pi, 0.2])
+    pressing = np.array([0.0, 0.0, 10.0])
+    for k in range(100):
+        law.step(Measurement(k * 1e-3, q, np.zeros(6), pressing))
+        assert not law.telemetry.approaching
+    held = None
+    for k in range(100, 160):
+        law.step(Measurement(k * 1e-3, q, np.zeros(6), np.zeros(3)))
+        out_for = (k - 99) * 1e-3
+        if abs(out_for - cfg.contact_loss_delay) > 1e-6:      # (sums of periods round)
+            assert law.telemetry.approaching == (out_for > cfg.contact_loss_delay)
+        if law.telemetry.approaching:
+            if held is None:
+                held = law.vartheta.copy()
+            assert np.array_equal(law.vartheta, held)
+    # The normal command is the speed loop: moving towards the surface at the
+    # approach speed asks for less push than standing still.
+    n = np.array([2 * law.w_hat[0] * 2.0, 2 * law.w_hat[1] * 0.5, 1.0])
+    n /= np.linalg.norm(n)
+    stroke = kin.stroke_direction(q)
+    still = law.step(Measurement(0.161, q, np.zeros(6), np.zeros(3)))
+    q_dot = np.zeros(6)
+    q_dot[5] = -cfg.approach_speed / (n @ stroke)      # theta3 rate giving J2 u = -v_app
+    moving = law.step(Measurement(0.162, q, q_dot, np.zeros(3)))
+    assert moving[4] < still[4]
+    law.step(Measurement(0.163, q, np.zeros(6), pressing))
+    assert not law.telemetry.approaching

@@ -21,6 +21,8 @@ cases:
     set: [force_integral=false]
   - name: measured accel in Y1
     set: [drop_measured_acceleration=false]
+  - name: no contact-loss mode
+    set: [contact_loss_mode=false]
   - name: no projection/floors
     set: [adaptive_projection=false]
   - name: with tau_h (40)

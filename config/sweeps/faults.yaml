@@ -15,6 +15,9 @@ cases:
     faults: {force_bias: [0.0, 0.0, 2.0]}
   - name: force sensor drops 0.5 s
     faults: {force_drop: [14.0, 14.5]}
+  - name: force sensor drops 0.5 s, no contact-loss mode
+    set: [contact_loss_mode=false]
+    faults: {force_drop: [14.0, 14.5]}
   - name: force sensor frozen 1 s
     faults: {force_freeze: [14.0, 15.0]}
   - name: 20 % of states lost
@@ -44,4 +47,7 @@ cases:
   - name: surface alpha 0.035
     set: [surface.alpha=0.035, surface.c=1.12875]
   - name: bump lifts the tip (40 N, 0.2 s)
+    faults: {bump: [14.0, 14.2, 40.0]}
+  - name: bump, no contact-loss mode
+    set: [contact_loss_mode=false]
     faults: {bump: [14.0, 14.2, 40.0]}
