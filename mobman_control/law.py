@@ -383,13 +383,13 @@ class ForceMotionLaw:
         if p.force_integral:
             normal_cmd += p.k_force_integral * self.force_integral
         # Contact-loss mode: out of contact for longer than contact_loss_delay,
-        # the normal channel drives the tip's speed along the estimated normal,
-        # J2 u, to -approach_speed instead of pushing with the force terms.
+        # the normal channel pushes with lambda_d alone and brakes the tip's
+        # speed along the estimated normal, J2 u, to -approach_speed.
         self.out_of_contact = 0.0 if in_contact else self.out_of_contact + h
         approaching = p.contact_loss_mode and self.out_of_contact > p.contact_loss_delay
         if approaching:
             v_n = j2_0 * u0 + j2_1 * u1 + j2_2 * u2 + j2_3 * u3 + j2_4 * u4
-            normal_cmd = -p.approach_gain * (v_n + p.approach_speed)
+            normal_cmd = -ref.force - p.approach_gain * (v_n + p.approach_speed)
         ks0, ks1, ks2, ks3, ks4 = p.k_sigma
         th0, th1_, th2_, th3_, th4 = tau_h
         f0 = -weight * sg0 - ks0 * sg0 - a11 + j2_0 * normal_cmd - th0   # A1 = (a11, s3) (39)

@@ -144,8 +144,8 @@ SCHEMA = (
     Spec('use_tau_h', 'bool', False,
          description='add the surface-error compensation tau_h of (40)', paper=True),
     Spec('contact_loss_mode', 'bool', True,
-         description='out of contact for contact_loss_delay, re-approach the surface at '
-         'approach_speed along the estimated normal instead of pushing with the force terms',
+         description='out of contact for contact_loss_delay, push with lambda_d alone and '
+         'brake the approach along the estimated normal to approach_speed',
          paper=False),
     Spec('adaptive_projection', 'bool', True,
          description='project W_hat, omega_hat and c_hat to their bounds, floor the '
