@@ -76,7 +76,7 @@ controller:
     drop_measured_acceleration: false
     # add the surface-error compensation tau_h of (40)
     use_tau_h: true
-    # out of contact for contact_loss_delay, re-approach the surface at approach_speed along the estimated normal instead of pushing with the force terms
+    # out of contact for contact_loss_delay, push with lambda_d alone and brake the approach along the estimated normal to approach_speed
     contact_loss_mode: false
     # project W_hat, omega_hat and c_hat to their bounds, floor the leakage and boundary layer
     adaptive_projection: false
