@@ -17,6 +17,14 @@
 import os
 import sys
 
+from hypothesis import settings
+
+# CI runs the property tests on a fixed set of examples (a failure there is
+# reproducible); elsewhere hypothesis explores new ones on every run.
+settings.register_profile('ci', derandomize=True, print_blob=True)
+if os.environ.get('CI'):
+    settings.load_profile('ci')
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 

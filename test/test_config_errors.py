@@ -347,8 +347,11 @@ def ros_sets(draw):
                           max_size=1))
     for name in extra:
         params[name] = draw(ROS_VALUE)
-    return {k: ros_form(v) for k, v in params.items()
-            if not (isinstance(v, list) and len({type(e) for e in v}) > 1)}
+    out = {k: ros_form(v) for k, v in params.items()}
+    # rclpy itself refuses (client side) lists of mixed types or with None.
+    return {k: v for k, v in out.items()
+            if not (isinstance(v, list) and (len({type(e) for e in v}) > 1
+                                             or any(e is None for e in v)))}
 
 
 def snapshot(controller):
