@@ -36,16 +36,29 @@ A command with a non-finite value or the wrong length is refused (counted,
 throttled log); one beyond the world's effort limits is clipped to them
 (counted as ``commands_clipped``). The last valid one is held for at most
 ``command_timeout`` (sim s; 0 holds it forever), then the efforts are zero.
+
+Fault injection (parameter ``faults``, a YAML mapping of
+``mobman_experiment.faults.Faults``): each step the state messages carry what
+a ``FaultInjector`` makes of the true readings, the bump pushes the tool.
+A lost step (or one whose delayed state has not come out yet) publishes
+only ``/clock`` (and the ground truth); lockstep then steps at once with the
+held command (``faulted_steps``). A delayed state carries its own, older
+stamp; the command that answers it is the answer of the step in which it
+was published, as in the in-process runner.
 """
 
 import math
 import time
 
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
 from mobman_control.ros_params import package_file
+from mobman_experiment.faults import FaultError
+from mobman_experiment.faults import FaultInjector
+from mobman_experiment.faults import faults_from_dict
 from mobman_sim.scenario import load_scenario
 from mobman_sim.sensors import read_sensors
 from mobman_sim.world import EFFORT_JOINTS
@@ -66,6 +79,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import MultiArrayDimension
 from std_srvs.srv import Trigger
+import yaml
 
 MODES = ('lockstep', 'realtime')
 
@@ -78,6 +92,61 @@ def seconds_to_stamp(t, stamp):
     ns = int(round(t * 1e9))
     stamp.sec, stamp.nanosec = divmod(ns, 1_000_000_000)
     return stamp
+
+
+def _bad_fault(key, value, why):
+    return ValueError(f'faults.{key}: {why}, got {value!r}')
+
+
+def _check_fault_types(f):
+    """Refuse values of the right shape but not numbers (faults_from_dict lets them in)."""
+    def real(v):
+        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+    for key in ('force_noise_std', 'state_loss'):
+        if not real(getattr(f, key)):
+            raise _bad_fault(key, getattr(f, key), 'expected a finite number')
+    for key in ('force_bias', 'force_drop', 'force_freeze', 'bump'):
+        if not all(real(v) for v in getattr(f, key)):
+            raise _bad_fault(key, list(getattr(f, key)), 'expected finite numbers')
+    for key in ('state_delay', 'seed'):
+        v = getattr(f, key)
+        if not isinstance(v, int) or isinstance(v, bool):
+            raise _bad_fault(key, v, 'expected a whole number')
+
+
+def parse_faults(text):
+    """
+    Return the Faults of the ``faults`` parameter, or None for none ('' or {}).
+
+    Raises ValueError naming the key of a bad entry.
+    """
+    if not text.strip():
+        return None
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f'faults: not valid YAML: {exc}') from None
+    if raw is None:
+        return None
+    if not isinstance(raw, dict):
+        raise ValueError(f'faults: expected a mapping of Faults keys, got {raw!r}')
+    for key in raw:
+        if not isinstance(key, str):
+            raise ValueError(f'faults: unknown key(s): {key!r}')
+    try:
+        faults = faults_from_dict(raw)
+    except FaultError as exc:
+        raise ValueError(str(exc)) from None
+    except (TypeError, ValueError) as exc:
+        for key, value in raw.items():      # which key: try each alone
+            try:
+                _check_fault_types(faults_from_dict({key: value}))
+            except (TypeError, ValueError) as one:
+                raise _bad_fault(key, value, str(one)) from None
+        raise ValueError(f'faults: {exc}') from None
+    _check_fault_types(faults)
+    return faults if faults.active else None
 
 
 def _range(lo, hi):
@@ -100,6 +169,8 @@ class SimNode(Node):
             raise ValueError(f'joints: expected an order of {", ".join(EFFORT_JOINTS)}, '
                              f'got {list(joints)}')
         self.joints = joints
+        self.faults = parse_faults(get('faults').value)
+        self._inject = None if self.faults is None else FaultInjector(self.faults)
         # command index i drives world effort _perm[i]
         self._perm = [EFFORT_JOINTS.index(n) for n in joints]
         self.scenario_path = get('scenario').value
@@ -139,6 +210,9 @@ class SimNode(Node):
         self.counters = {'steps': 0, 'commands': 0, 'refused_non_finite': 0,
                          'refused_length': 0, 'lockstep_timeouts': 0,
                          'command_timeouts': 0, 'commands_clipped': 0}
+        if self._inject is not None:
+            self.counters.update(faulted_steps=0, states_lost=0, states_delayed=0)
+        self._injected_step = None        # faults: (world t, received) of the current step
         self._limits = [float(v) for v in self.world.effort_limits]     # world order
         self._reset_command()
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -155,6 +229,8 @@ class SimNode(Node):
         self.create_timer(1.0, self._publish_diagnostics, clock=self._wall)
         self.get_logger().info(
             f'sim ready: {self.mode}, scenario {self.scenario_path}, dt {self.dt} s')
+        if self.faults is not None:
+            self.get_logger().warning(f'fault injection: {self.faults}')
 
     # -- parameters ----------------------------------------------------------
     def _declare_parameters(self):
@@ -182,6 +258,9 @@ class SimNode(Node):
         self.declare_parameter('publish_ground_truth', False, ParameterDescriptor(
             description='publish ~/ground_truth (what only the simulator knows) each step; '
                         'lockstep then also waits for its subscriber', **ro))
+        self.declare_parameter('faults', '', ParameterDescriptor(
+            description='fault injection: a YAML mapping of mobman_experiment.faults.Faults '
+                        "keys, e.g. '{force_noise_std: 0.5, state_loss: 0.2}'; '' none", **ro))
 
     def _on_set(self, parameters):
         for p in parameters:
@@ -253,12 +332,15 @@ class SimNode(Node):
     # -- stepping ------------------------------------------------------------
     def _advance(self):
         """Apply the efforts, step the world once and publish the new state."""
+        self._step_once()
+        self._waiting = False
+        self._publish_state()
+
+    def _step_once(self):
         self.world.apply_efforts(self._efforts())
         self.world.step()
         self.counters['steps'] += 1
         self._fresh = False
-        self._waiting = False
-        self._publish_state()
 
     def _lockstep_watch(self):
         now = self._wall.now().nanoseconds * 1e-9
@@ -298,10 +380,62 @@ class SimNode(Node):
     # -- output --------------------------------------------------------------
     def _publish_state(self):
         """Fill the state messages from the sensors and publish them (if running)."""
+        if self._inject is not None:
+            self._publish_faulty_state()
+            return
         r = read_sensors(self.world)
-        js, odom, wrench = self._js, self._odom, self._wrench
         stamp = seconds_to_stamp(r.t, self._clock_msg.clock)
         self._truth_sent = False
+        self._fill(r, stamp)
+        if self.mode == 'realtime' or self._started:
+            self._send()
+            self._waiting = self.mode == 'lockstep'
+
+    def _received(self):
+        """Return (true readings, what the injector makes of them), once per world step."""
+        if self._injected_step is None or self._injected_step[0] != self.world.t:
+            r = read_sensors(self.world)
+            self.world.push_tool(self._inject.tool_push(r.t))
+            lost = self._inject.lost
+            received = self._inject(r)
+            if self._inject.lost > lost:
+                self.counters['states_lost'] += 1
+            elif received is not None and received.t != r.t:
+                self.counters['states_delayed'] += 1
+            self._injected_step = (self.world.t, r, received)
+        return self._injected_step[1:]
+
+    def _publish_faulty_state(self):
+        """
+        Publish what the injector returns for this step.
+
+        Lockstep steps at once, with the held command, through every step whose state
+        is not published; a delayed state is published with its own stamp and waited
+        for like any other.
+        """
+        running = self.mode == 'realtime' or self._started
+        while True:
+            r, received = self._received()
+            seconds_to_stamp(r.t, self._clock_msg.clock)
+            self._truth_sent = False
+            if received is not None:
+                self._fill(received, seconds_to_stamp(received.t, Time()))
+                if running:
+                    self._send()
+                    self._waiting = self.mode == 'lockstep'
+                return
+            if not running:
+                return
+            self.counters['faulted_steps'] += 1
+            self._clock_pub.publish(self._clock_msg)
+            self._send_truth()
+            if self.mode == 'realtime':
+                return
+            self._waiting = False
+            self._step_once()
+
+    def _fill(self, r, stamp):
+        js, odom, wrench = self._js, self._odom, self._wrench
         js.header.stamp = stamp
         odom.header.stamp = stamp
         wrench.header.stamp = stamp
@@ -320,9 +454,6 @@ class SimNode(Node):
         w = wrench.wrench
         w.force.x, w.force.y, w.force.z = r.wrench_force
         w.torque.x, w.torque.y, w.torque.z = r.wrench_torque
-        if self.mode == 'realtime' or self._started:
-            self._send()
-            self._waiting = self.mode == 'lockstep'
 
     def _send(self):
         now = self._wall.now().nanoseconds * 1e-9
@@ -333,6 +464,9 @@ class SimNode(Node):
         self._js_pub.publish(self._js)
         self._odom_pub.publish(self._odom)
         self._wrench_pub.publish(self._wrench)
+        self._send_truth()
+
+    def _send_truth(self):
         if self._truth_pub is not None and not self._truth_sent:
             self._truth_sent = True
             normal_force, tilt = self.world.contact_truth()
@@ -360,6 +494,10 @@ class SimNode(Node):
     def _on_reset(self, request, response):
         self.world.reset()
         self._reset_command()
+        if self._inject is not None:
+            self.world.push_tool(None)
+            self._inject = FaultInjector(self.faults)
+            self._injected_step = None
         self._waiting = False
         self._publish_state()
         response.success = True
