@@ -31,3 +31,13 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 def pytest_configure(config):
     for name in ('linter', 'flake8', 'pep257', 'copyright', 'slow', 'ros'):
         config.addinivalue_line('markers', name + ': ' + name + ' tests')
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """
+    Run the linters first, before any test starts ROS or DDS threads.
+
+    flake8 forks worker processes; a fork after rclpy has started its threads
+    can hang (seen here when test_flake8 ran after the ROS node tests).
+    """
+    items.sort(key=lambda item: 0 if item.get_closest_marker('linter') else 1)
