@@ -40,13 +40,12 @@ from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.measurement import from_sensors
 from mobman_control.measurement import MeasurementError
+from mobman_control.node_main import run_node
 from mobman_control.ros_params import LiveConfig
 from mobman_control.ros_params import package_file
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import ParameterDescriptor
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
@@ -427,36 +426,9 @@ class ControllerNode(Node):
         return self.law.config
 
 
-def make_executor():
-    """Return the EventsExecutor of rclpy (lower latency), or a SingleThreadedExecutor."""
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        return rclpy.executors.SingleThreadedExecutor()
-    return EventsExecutor()
-
-
-def spin(executor):
-    """Spin until shutdown; a loop of spin_once, since EventsExecutor.spin ignores SIGINT."""
-    while rclpy.ok():
-        executor.spin_once(timeout_sec=0.1)
-
-
 def main(args=None):
     """Run the controller node until shutdown."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ControllerNode()
-        executor = make_executor()
-        executor.add_node(node)
-        spin(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(ControllerNode, args)
 
 
 if __name__ == '__main__':

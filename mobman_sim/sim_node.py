@@ -55,6 +55,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
+from mobman_control.node_main import run_node
 from mobman_control.ros_params import package_file
 from mobman_experiment.faults import FaultError
 from mobman_experiment.faults import FaultInjector
@@ -67,10 +68,8 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
 from rclpy.clock import Clock
 from rclpy.clock import ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
@@ -511,36 +510,9 @@ class SimNode(Node):
         return super().destroy_node()
 
 
-def make_executor():
-    """Return the EventsExecutor of rclpy (lower latency), or a SingleThreadedExecutor."""
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        return rclpy.executors.SingleThreadedExecutor()
-    return EventsExecutor()
-
-
-def spin(executor):
-    """Spin until shutdown; a loop of spin_once, since EventsExecutor.spin ignores SIGINT."""
-    while rclpy.ok():
-        executor.spin_once(timeout_sec=0.1)
-
-
 def main(args=None):
     """Run the simulator node until shutdown."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SimNode()
-        executor = make_executor()
-        executor.add_node(node)
-        spin(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SimNode, args)
 
 
 if __name__ == '__main__':
