@@ -34,6 +34,8 @@ controller:
     k_vartheta: 0.01
     # integral gain on the force error along the estimated normal (1/s)
     k_force_integral: 0.0
+    # cutoff (Hz) of a first-order low-pass on the measured contact force; 0 = off
+    force_filter_cutoff: 0.0
     # force (N) above which the tip counts as in contact
     contact_threshold: 1.0
     # time (s) below contact_threshold before the contact-loss mode starts
@@ -52,6 +54,8 @@ controller:
     omega_hat_max: 1.0
     # projection bound of each c_hat_i
     c_hat_max: 100.0
+    # lower projection bound of each c_hat_i (keeps the robust term alive in long runs)
+    c_hat_min: 0.0
     # boundary layer of the saturation that replaces sgn(sigma) in (40), Remark 4.2
     sat_width: 0.05
     # limits of tau_l, tau_r (N m), tau_1, tau_2 (N m), tau_3 (N)

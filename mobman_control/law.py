@@ -82,6 +82,9 @@ class _Gains:
         self.__dict__.update(config.as_dict())
 
 
+_TWO_PI = 2.0 * math.pi
+
+
 def _clip(x, lo, hi):
     """Return x clipped to [lo, hi] (as np.clip; the builtins min and max are slow)."""
     return lo if x < lo else hi if x > hi else x
@@ -151,6 +154,7 @@ class ForceMotionLaw:
         self.vartheta = np.zeros(5)             # (29), base entries stay 0
         self.force_integral = 0.0
         self.out_of_contact = 0.0               # time below contact_threshold (s)
+        self.force_filtered = None              # low-passed contact force (3), if filtering
         self.c_hat = np.array(cfg.c_hat_initial, dtype=float)   # (43)
         self.w_hat = np.full(2, cfg.surface_initial)             # W_hat = [a, a]
         self.omega_hat = 0.0                    # (42)
@@ -226,6 +230,9 @@ class ForceMotionLaw:
         else:
             h = _clip(t - self.t_prev, 0.0, 10.0 * self.dt)
         self.t_prev = t
+        fc = p.force_filter_cutoff
+        if fc > 0.0:
+            fx, fy, fz = self._filter_force(fx, fy, fz, 1.0 - math.exp(-_TWO_PI * fc * h))
 
         # Chained form (6)-(8) and the errors of (28).
         c, s = math.cos(th), math.sin(th)
@@ -424,14 +431,14 @@ class ForceMotionLaw:
             self.force_integral += h * e_lam
         clamp_growth = aw and saturated
         project = p.adaptive_projection
-        c_max = p.c_hat_max
+        c_min, c_max = p.c_hat_min, p.c_hat_max
         for i in range(5):
             c_i, cd = c_hat[i], c_hat_dot[i]
             if clamp_growth and -leak * c_i < cd:
                 cd = -leak * c_i
             c_i += h * cd
             if project:
-                c_i = _clip(c_i, 0.0, c_max)
+                c_i = _clip(c_i, c_min, c_max)
             c_hat[i] = c_i
         w1 += h * wd1
         w2 += h * wd2
@@ -541,6 +548,20 @@ class ForceMotionLaw:
                 tau[i] = math.copysign(lim[i], tau[i])
                 arm_sat = True
         return wheel_sat, arm_sat
+
+    def _filter_force(self, fx, fy, fz, a):
+        """
+        Low-pass the contact force: F_f += a (F - F_f), a = 1 - exp(-2 pi f_c h).
+
+        The exact step of a first-order lag over the measured period h, so the
+        cutoff holds at any rate; the first call starts from the measurement.
+        """
+        prev = self.force_filtered
+        if prev is not None:
+            px, py, pz = prev
+            fx, fy, fz = px + a * (fx - px), py + a * (fy - py), pz + a * (fz - pz)
+        self.force_filtered = (fx, fy, fz)
+        return fx, fy, fz
 
     def _q_ddot_norm(self, q_dot, h):
         """Return |q_dot - q_dot of the previous call| / h (0 on the first call)."""

@@ -90,6 +90,9 @@ SCHEMA = (
          'K_vartheta: rate of the force filter (29) on the arm coordinates', paper=0.01),
     Spec('k_force_integral', 'double', 2.0, 0.0, 1e3,
          'integral gain on the force error along the estimated normal (1/s)', paper=0.0),
+    Spec('force_filter_cutoff', 'double', 0.0, 0.0, 1e4,
+         'cutoff (Hz) of a first-order low-pass on the measured contact force; 0 = off',
+         paper=0.0),
     Spec('contact_threshold', 'double', 1.0, 0.0, 1e3,
          'force (N) above which the tip counts as in contact', paper=1.0),
     Spec('contact_loss_delay', 'double', 0.02, 0.0, 10.0,
@@ -109,6 +112,9 @@ SCHEMA = (
     Spec('omega_hat_max', 'double', 1.0, 0.0, 1e6, 'projection bound of omega_hat of (42)',
          paper=None),
     Spec('c_hat_max', 'double', 100.0, 0.0, 1e9, 'projection bound of each c_hat_i',
+         paper=None),
+    Spec('c_hat_min', 'double', 0.0, 0.0, 1e9,
+         'lower projection bound of each c_hat_i (keeps the robust term alive in long runs)',
          paper=None),
     Spec('sat_width', 'double', 0.05, 1e-9, 1e3,
          'boundary layer of the saturation that replaces sgn(sigma) in (40), Remark 4.2',
@@ -189,6 +195,9 @@ def _check(spec, value):
 
 def cross_check(values):
     """Rules that span several parameters; raise ConfigError on a violation."""
+    if not values['c_hat_min'] <= values['c_hat_max']:
+        raise ConfigError(f'c_hat_min: {values["c_hat_min"]} must not exceed c_hat_max '
+                          f'{values["c_hat_max"]}')
     lo, hi = values['surface_bounds']
     if not lo < hi:
         raise ConfigError(f'surface_bounds: lower {lo} must be below upper {hi}')

@@ -20,8 +20,9 @@ from mobman_control import kinematics as kin
 from mobman_control.chained import base_reference, lyapunov_v1
 from mobman_control.law import ForceMotionLaw, Reference
 from mobman_control.measurement import Measurement
-from mobman_control.params import make_config, paper_values
+from mobman_control.params import ConfigError, make_config, paper_values
 import numpy as np
+import pytest
 
 G = kin.Geometry()
 
@@ -142,3 +143,65 @@ def test_contact_loss_mode_starts_after_its_delay_and_holds_the_force_filter():
     assert moving[4] < still[4]
     law.step(Measurement(0.163, q, np.zeros(6), pressing))
     assert not law.telemetry.approaching
+
+
+def test_force_filter_is_a_first_order_lag_at_its_cutoff():
+    """A force step reaches 1 - exp(-2 pi f_c t) of its size; 0 Hz passes it through."""
+    q = np.array([2.0, 0.0, 0.0, 0.5 * math.pi, 0.5 * math.pi, 0.2])
+    step = np.array([0.0, 0.0, 10.0])
+    for fc in (0.0, 30.0):
+        law = ForceMotionLaw(make_config({'force_filter_cutoff': fc}), G, Reference(), 1e-3)
+        law.step(Measurement(0.0, q, np.zeros(6), np.array([0.0, 0.0, 2.0])))
+        assert law.telemetry.force == 2.0                  # starts from the measurement
+        for k in range(1, 11):
+            law.step(Measurement(k * 1e-3, q, np.zeros(6), step))
+        expected = 10.0 if fc == 0.0 else 10.0 - 8.0 * math.exp(-2 * math.pi * fc * 0.01)
+        assert abs(law.telemetry.force - expected) < 1e-9
+    # The lag uses the measured period: one 10 ms step equals ten 1 ms steps.
+    law = ForceMotionLaw(make_config({'force_filter_cutoff': 30.0}), G, Reference(), 1e-3)
+    law.step(Measurement(0.0, q, np.zeros(6), np.array([0.0, 0.0, 2.0])))
+    law.step(Measurement(0.01, q, np.zeros(6), step))   # a period beyond 10 dt is clipped
+    assert abs(law.telemetry.force - expected) < 1e-9
+    law.reset()
+    assert law.force_filtered is None
+
+
+def test_force_filter_attenuates_sensor_noise():
+    """White noise of 2 N per axis at 1 kHz: a 30 Hz filter cuts its RMS about fivefold."""
+    rng = np.random.default_rng(3)
+    q = np.array([2.0, 0.0, 0.0, 0.5 * math.pi, 0.5 * math.pi, 0.2])
+    rms = {}
+    for fc in (0.0, 30.0):
+        law = ForceMotionLaw(make_config({'force_filter_cutoff': fc}), G, Reference(), 1e-3)
+        rng = np.random.default_rng(3)
+        err = []
+        for k in range(3000):
+            noisy = np.array([0.0, 0.0, 10.0]) + rng.normal(scale=2.0, size=3)
+            law.step(Measurement(k * 1e-3, q, np.zeros(6), noisy))
+            if k >= 1000:
+                err.append(law.force_filtered[2] - 10.0 if fc else noisy[2] - 10.0)
+        rms[fc] = math.sqrt(sum(e * e for e in err) / len(err))
+    # Discrete first-order lag: var ratio = a / (2 - a), a = 1 - exp(-2 pi 30 / 1000).
+    a = 1.0 - math.exp(-2 * math.pi * 30.0 * 1e-3)
+    assert abs(rms[30.0] / rms[0.0] - math.sqrt(a / (2.0 - a))) < 0.05
+
+
+def test_c_hat_lower_projection_bound_holds():
+    """Leakage takes c_hat_3 (its regressor is small here) below 0.6, unless c_hat_min = 0.6."""
+    q = np.array([2.0, 0.0, 0.0, 0.5 * math.pi, 0.5 * math.pi, 0.2])
+    force = np.array([0.0, 0.0, 10.0])
+    low = {}
+    for c_min in (0.0, 0.6):
+        law = ForceMotionLaw(make_config({'c_hat_min': c_min}), G, Reference(), 1e-3)
+        for k in range(3000):
+            law.step(Measurement(k * 1e-2, q, np.zeros(6), force))
+        low[c_min] = float(law.c_hat.min())
+        assert np.all(law.c_hat >= c_min)
+    assert low[0.0] < 0.5
+    assert low[0.6] == 0.6
+
+
+def test_c_hat_min_above_c_hat_max_is_refused():
+    """The cross-parameter rule names the key."""
+    with pytest.raises(ConfigError, match='c_hat_min'):
+        make_config({'c_hat_min': 5.0, 'c_hat_max': 2.0})
