@@ -48,6 +48,7 @@ CASTER_LINKS = ('caster_front_left_link', 'caster_front_right_link',
                 'caster_rear_left_link', 'caster_rear_right_link')
 TOOL_LINK = 'tip_ft_sensor'
 
+_PI = math.pi
 _HALF_PI = 0.5 * math.pi
 _TWO_PI = 2.0 * math.pi
 # The per-tick PyBullet calls, bound once (the tick is a hot loop; see the
@@ -55,12 +56,17 @@ _TWO_PI = 2.0 * math.pi
 _get_base_pose = pb.getBasePositionAndOrientation
 _get_base_velocity = pb.getBaseVelocity
 _get_joint_states = pb.getJointStates
+_get_contact_points = pb.getContactPoints
 _set_motors = pb.setJointMotorControlArray
 _apply_force = pb.applyExternalForce
 _step_simulation = pb.stepSimulation
 _TORQUE_CONTROL = pb.TORQUE_CONTROL
 _WORLD_FRAME = pb.WORLD_FRAME
 _from_iter = np.fromiter
+_acos = math.acos
+_FLOAT64 = np.dtype(np.float64)
+_atan2 = math.atan2
+_isfinite = math.isfinite
 _new_object = object.__new__
 _set_attribute = object.__setattr__
 
@@ -216,6 +222,7 @@ class World:
                                         physicsClientId=cid)
         # base_link frame (axle centre) relative to the base COM frame.
         self._com_offset = (r.chassis_com_x, 0.0, 0.0)
+        self._com_x = float(r.chassis_com_x)
         tool_mass, tool_com = link_inertias(r)['tool'][:2]
         self._tool_com_z = float(tool_com[2])
         self.tool_mass = tool_mass
@@ -251,7 +258,7 @@ class World:
             pb.restoreState(stateId=self._saved, physicsClientId=self._cid)
         self._t = 0.0
         self._steps = 0
-        self._applied = [0.0] * 5
+        self._applied = (0.0,) * 5
         self._tool_push = None
         self._theta = None
         self._read()
@@ -266,7 +273,17 @@ class World:
         Each is clipped to the world's physical limit and held for the
         following ``step()`` calls until changed.
         """
-        if type(tau) is np.ndarray and tau.dtype == np.float64 and tau.shape == (5,):
+        self.set_efforts(tau)
+        return np.array(self._applied)
+
+    def set_efforts(self, tau):
+        """
+        Do what apply_efforts does, without building the returned array.
+
+        For a closed loop that does not look at the saturated efforts; raises
+        ValueError (and keeps the previous efforts) as apply_efforts does.
+        """
+        if type(tau) is np.ndarray and tau.dtype is _FLOAT64 and tau.shape == (5,):
             vals = tau.tolist()     # the same Python floats as float(v), faster
         else:
             try:
@@ -277,12 +294,18 @@ class World:
                 raise ValueError('efforts must be 5 finite numbers, got %r' % (tau,))
         # A sum of five finite numbers is finite unless it overflows; only
         # then (or with a NaN or inf among them) check one by one.
-        if not math.isfinite(vals[0] + vals[1] + vals[2] + vals[3] + vals[4]):
-            if not all(math.isfinite(v) for v in vals):
+        if not _isfinite(vals[0] + vals[1] + vals[2] + vals[3] + vals[4]):
+            if not all(_isfinite(v) for v in vals):
                 raise ValueError('efforts must be 5 finite numbers, got %r' % (tau,))
-        self._applied = [lo if v < lo else hi if v > hi else v
-                         for v, (lo, hi) in zip(vals, self._clip)]
-        return np.array(self._applied)
+        # Clipped one by one, written out (a hot path); a tuple, as state()
+        # and sensor_values() hand it out as it is.
+        v0, v1, v2, v3, v4 = vals
+        (l0, h0), (l1, h1), (l2, h2), (l3, h3), (l4, h4) = self._clip
+        self._applied = (l0 if v0 < l0 else h0 if v0 > h0 else v0,
+                         l1 if v1 < l1 else h1 if v1 > h1 else v1,
+                         l2 if v2 < l2 else h2 if v2 > h2 else v2,
+                         l3 if v3 < l3 else h3 if v3 > h3 else v3,
+                         l4 if v4 < l4 else h4 if v4 > h4 else v4)
 
     def step(self):
         """Advance one dt with the current efforts and the base disturbance."""
@@ -327,7 +350,7 @@ class World:
 
     def state(self):
         """Return the current WorldState."""
-        a = _from_iter(self._row + tuple(self._applied), float, 27)
+        a = _from_iter(self._row + self._applied, float, 27)
         # The frozen dataclass's __init__ sets its eight fields one by one
         # through object.__setattr__; filling __dict__ at once gives the same
         # object (same type, fields, equality) at a third of the cost.
@@ -337,6 +360,17 @@ class World:
             'wheel_rates': a[14:16], 'applied_efforts': a[22:27],
             'sensor_force': a[16:19], 'sensor_torque': a[19:22]})
         return st
+
+    def sensor_values(self):
+        """
+        Return (t, row, applied): the numbers of state() as tuples of floats.
+
+        ``row`` holds q (6), q_dot (6), wheel angles (2) and rates (2), sensor
+        force (3) and torque (3) in that order; ``applied`` the saturated
+        efforts (5). The same floats as state()'s arrays, without building
+        them (for read_sensors and the in-process runner, once a step).
+        """
+        return self._t, self._row, self._applied
 
     def ground_truth(self):
         """Return the GroundTruth of the current state."""
@@ -388,6 +422,24 @@ class World:
         _, orn = pb.getBasePositionAndOrientation(self.robot_id, physicsClientId=cid)
         czz = 1.0 - 2.0 * (orn[0] * orn[0] + orn[1] * orn[1])
         return total, math.acos(min(1.0, max(-1.0, czz)))
+
+    def read_contact_truth(self):
+        """
+        Return contact_truth() of the state read by the last step() or reset().
+
+        The same numbers, cheaper: the tilt comes from the base orientation
+        that step() already read, so only the contact points are queried.
+        Valid while PyBullet's state is changed by nothing but this world's
+        step() and reset() (the in-process runner); otherwise use
+        contact_truth().
+        """
+        total = 0.0
+        for cp in _get_contact_points(self.robot_id, self.surface_id, self._tool, -1,
+                                      self._cid):
+            total += cp[9]
+        qx, qy = self._orn_xy
+        czz = 1.0 - 2.0 * (qx * qx + qy * qy)
+        return total, _acos(min(1.0, max(-1.0, czz)))
 
     def close(self):
         """Disconnect this world's PyBullet client (idempotent)."""
@@ -451,11 +503,12 @@ class World:
         pos, orn = _get_base_pose(rid, cid)
         lin, ang = _get_base_velocity(rid, cid)
         qx, qy, qz, qw = orn
+        self._orn_xy = (qx, qy)             # for read_contact_truth's tilt
         # Rotation of the COM offset (base x axis) and the yaw of the base.
         r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
         r10 = 2.0 * (qx * qy + qz * qw)
         r20 = 2.0 * (qx * qz - qy * qw)
-        ox = self._com_offset[0]
+        ox = self._com_x
         o0, o1, o2 = r00 * ox, r10 * ox, r20 * ox
         ax, ay, az = pos[0] - o0, pos[1] - o1, pos[2] - o2
         self._axle = [ax, ay, az]
@@ -463,11 +516,11 @@ class World:
         # v_axle = v_com + w x (axle - com) = v_com - w x off
         vx = lin[0] - (wy * o2 - wz * o1)
         vy = lin[1] - (wz * o0 - wx * o2)
-        raw = math.atan2(r10, r00) - _HALF_PI
+        raw = _atan2(r10, r00) - _HALF_PI
         prev = self._theta
         if prev is None:
             prev = self.scenario.initial.theta
-        theta = prev + ((raw - prev + math.pi) % _TWO_PI - math.pi)    # unwrapped
+        theta = prev + ((raw - prev + _PI) % _TWO_PI - _PI)    # unwrapped
         self._theta = theta
         j0, j1, j2, j3, j4, j5 = _get_joint_states(rid, self._read_idx, cid)
         f = j5[2]
