@@ -42,26 +42,49 @@ class SensorReadings:
     wrench_torque: tuple    # about the sensor origin (N m)
 
 
+_new_object = object.__new__
+_set_attribute = object.__setattr__
+_cos, _sin = math.cos, math.sin
+_HALF_PI = 0.5 * math.pi
+
+
+def stamp_time(t):
+    """Return t (s) as a ROS stamp carries it: rounded to whole nanoseconds."""
+    return int(round(t * 1e9)) / 1e9
+
+
+def odometry(theta, vx, vy):
+    """
+    Return (qz, qw, v_forward, v_left) of the axle-centre frame.
+
+    qz, qw: the yaw quaternion of psi = theta + pi/2 (qx = qy = 0); the
+    velocity (vx, vy) (world frame) rotated into the base frame.
+    """
+    psi = theta + _HALF_PI
+    c, s = _cos(psi), _sin(psi)
+    return _sin(0.5 * psi), _cos(0.5 * psi), c * vx + s * vy, -s * vx + c * vy
+
+
 def read_sensors(world):
     """Return the SensorReadings of the world's current state."""
-    st = world.state()
-    x, y, theta = float(st.q[0]), float(st.q[1]), float(st.q[2])
-    psi = theta + 0.5 * math.pi
-    c, s = math.cos(psi), math.sin(psi)
-    vx, vy = float(st.q_dot[0]), float(st.q_dot[1])
-    pose = (x, y, float(world.scenario.robot.wheel_radius),
-            0.0, 0.0, math.sin(0.5 * psi), math.cos(0.5 * psi))
-    twist = (c * vx + s * vy, -s * vx + c * vy, 0.0, 0.0, 0.0, float(st.q_dot[2]))
-    positions = (float(st.wheel_angles[0]), float(st.wheel_angles[1]),
-                 float(st.q[3]), float(st.q[4]), float(st.q[5]))
-    velocities = (float(st.wheel_rates[0]), float(st.wheel_rates[1]),
-                  float(st.q_dot[3]), float(st.q_dot[4]), float(st.q_dot[5]))
-    # Time as a ROS stamp carries it (whole nanoseconds), so the runner and the
-    # controller node give the law the same float.
-    t = int(round(st.t * 1e9)) / 1e9
-    return SensorReadings(
-        t=t, base_pose=pose, base_twist=twist, joint_names=EFFORT_JOINTS,
-        joint_positions=positions, joint_velocities=velocities,
-        joint_efforts=tuple(float(v) for v in st.applied_efforts),
-        wrench_force=tuple(float(v) for v in st.sensor_force),
-        wrench_torque=tuple(float(v) for v in st.sensor_torque))
+    # The floats of world.state() without its arrays: the same numbers.
+    t, row, applied = world.sensor_values()
+    (x, y, theta, th1, th2, th3, vx, vy, wz, dth1, dth2, dth3,
+     wl, wr, dwl, dwr, fx, fy, fz, mx, my, mz) = row
+    qz, qw, vf, vl = odometry(theta, vx, vy)
+    # The frozen dataclass's __init__ sets its nine fields one by one through
+    # object.__setattr__; filling __dict__ at once gives the same object.
+    r = _new_object(SensorReadings)
+    _set_attribute(r, '__dict__', {
+        # Time as a ROS stamp carries it (whole nanoseconds), so the runner and
+        # the controller node give the law the same float.
+        't': stamp_time(t),
+        'base_pose': (x, y, float(world.scenario.robot.wheel_radius), 0.0, 0.0, qz, qw),
+        'base_twist': (vf, vl, 0.0, 0.0, 0.0, wz),
+        'joint_names': EFFORT_JOINTS,
+        'joint_positions': (wl, wr, th1, th2, th3),
+        'joint_velocities': (dwl, dwr, dth1, dth2, dth3),
+        'joint_efforts': applied,
+        'wrench_force': (fx, fy, fz),
+        'wrench_torque': (mx, my, mz)})
+    return r
