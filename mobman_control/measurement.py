@@ -60,6 +60,54 @@ def contact_force_world(q, sensor_force, tool_mass):
     return rot @ np.asarray(sensor_force, dtype=float) - tool_mass * GRAVITY
 
 
+_array = np.array
+_dot = np.dot
+_atan2, _cos, _sin, _isfinite = math.atan2, math.cos, math.sin, math.isfinite
+_HALF_PI = 0.5 * math.pi
+_G0, _G1, _G2 = GRAVITY.tolist()
+
+
+def measure(t, x, y, qx, qy, qz, qw, vf, vl, wz, a0, a1, a2, d0, d1, d2, f0, f1, f2,
+            tool_mass):
+    """
+    Return (t, q, q_dot, force) as tuples of floats: from_sensors on floats.
+
+    All arguments are Python floats (from_sensors converts them; the
+    in-process runner has them so): the pose (x, y, qx..qw), the base-frame
+    twist (vf, vl, wz), the arm positions a* and rates d*, the sensor force
+    f*. Raises MeasurementError on a non-finite result, as from_sensors.
+    """
+    # The arithmetic of the NumPy original, step for step on the same floats
+    # (yaw_from_quaternion, sensor_rotation, contact_force_world), so the
+    # numbers are bit-identical (test/test_hot_path.py checks).
+    psi = _atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    theta = psi - _HALF_PI              # paper heading: forward is theta + pi/2
+    cpsi, spsi = _cos(psi), _sin(psi)
+    dx, dy = cpsi * vf - spsi * vl, spsi * vf + cpsi * vl
+    ca, sa = _cos(theta + a0), _sin(theta + a0)
+    c2, s2 = _cos(a1), _sin(a1)
+    z0, z1, z2 = c2 * ca, c2 * sa, -s2
+    x0, x1, x2 = -s2 * ca, -s2 * sa, -c2
+    y0, y1, y2 = z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0
+    # R F_sensor stays a NumPy 3x3 times 3, as in contact_force_world: the
+    # BLAS gemv behind it may round with fused multiply-adds in an order of
+    # its own (OpenBLAS on AVX2 does), which Python floats cannot repeat.
+    # np.dot calls the same gemv as @ for these C-ordered arrays, faster.
+    r0, r1, r2 = _dot(_array(((x0, y0, z0), (x1, y1, z1), (x2, y2, z2))),
+                      _array((f0, f1, f2))).tolist()
+    fx = r0 - tool_mass * _G0
+    fy = r1 - tool_mass * _G1
+    fz = r2 - tool_mass * _G2
+    # A sum of finite numbers is finite unless it overflows; only then (or
+    # with a NaN or inf among them) check one by one.
+    if not _isfinite(x + y + theta + a0 + a1 + a2 + dx + dy + wz + d0 + d1 + d2
+                     + fx + fy + fz + t):
+        values = (x, y, theta, a0, a1, a2, dx, dy, wz, d0, d1, d2, fx, fy, fz, t)
+        if not all(_isfinite(v) for v in values):
+            raise MeasurementError('non-finite value in the state or the wrench')
+    return t, (x, y, theta, a0, a1, a2), (dx, dy, wz, d0, d1, d2), (fx, fy, fz)
+
+
 def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
                  sensor_force, tool_mass):
     """
@@ -71,15 +119,12 @@ def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
     and their rates; sensor_force in the sensor frame.
     """
     x, y, _, qx, qy, qz, qw = base_pose
-    psi = yaw_from_quaternion(qx, qy, qz, qw)
-    theta = psi - 0.5 * math.pi           # paper heading: forward is theta + pi/2
-    vf, vl, wz = base_twist[0], base_twist[1], base_twist[5]
-    cpsi, spsi = math.cos(psi), math.sin(psi)
-    q = np.array([x, y, theta, arm_positions[0], arm_positions[1], arm_positions[2]])
-    q_dot = np.array([cpsi * vf - spsi * vl, spsi * vf + cpsi * vl, wz,
-                      arm_velocities[0], arm_velocities[1], arm_velocities[2]])
-    force = contact_force_world(q, sensor_force, tool_mass)
-    values = np.concatenate((q, q_dot, force, [t]))
-    if not np.all(np.isfinite(values)):
-        raise MeasurementError('non-finite value in the state or the wrench')
-    return Measurement(float(t), q, q_dot, force)
+    a0, a1, a2 = arm_positions[0], arm_positions[1], arm_positions[2]
+    d0, d1, d2 = arm_velocities[0], arm_velocities[1], arm_velocities[2]
+    f0, f1, f2 = sensor_force
+    t, q, q_dot, force = measure(
+        float(t), float(x), float(y), float(qx), float(qy), float(qz), float(qw),
+        float(base_twist[0]), float(base_twist[1]), float(base_twist[5]),
+        float(a0), float(a1), float(a2), float(d0), float(d1), float(d2),
+        float(f0), float(f1), float(f2), float(tool_mass))
+    return Measurement(t, _array(q), _array(q_dot), _array(force))
