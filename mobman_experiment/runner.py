@@ -28,8 +28,8 @@ import time
 
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
-from mobman_control.measurement import from_sensors, MeasurementError
-from mobman_sim.sensors import read_sensors
+from mobman_control.measurement import from_sensors, measure, Measurement, MeasurementError
+from mobman_sim.sensors import odometry, read_sensors, stamp_time
 from mobman_sim.world import World
 import numpy as np
 
@@ -60,6 +60,32 @@ def desired_q(reference, t):
     a = reference.rate * t
     return (reference.radius * math.cos(a), reference.radius * math.sin(a), a,
             reference.theta1, reference.theta2)
+
+
+_new_object = object.__new__
+_set_attribute = object.__setattr__
+
+
+def _measure_world(world, tool_mass):
+    """
+    Return measurement_of(read_sensors(world), tool_mass), from floats.
+
+    The same functions on the same floats as that path (and the controller
+    node's from_sensors), without the SensorReadings and the arrays between.
+    q, q_dot and force are tuples of floats: the law and the recorder take
+    any sequence, and a tuple is cheaper to make and to read than an array.
+    """
+    t, row, _ = world.sensor_values()
+    qz, qw, vf, vl = odometry(row[2], row[6], row[7])
+    t, q, q_dot, force = measure(stamp_time(t), row[0], row[1], 0.0, 0.0, qz, qw,
+                                 vf, vl, row[8], row[3], row[4], row[5],
+                                 row[9], row[10], row[11], row[16], row[17], row[18],
+                                 tool_mass)
+    # Measurement's dataclass __init__ sets each field via object.__setattr__;
+    # filling __dict__ at once gives the same object.
+    meas = _new_object(Measurement)
+    _set_attribute(meas, '__dict__', {'t': t, 'q': q, 'q_dot': q_dot, 'force': force})
+    return meas
 
 
 class _Progress:
@@ -103,35 +129,61 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
     bar = _Progress(steps, progress)
     inject = FaultInjector(faults) if faults is not None and faults.active else None
     tau = np.zeros(5)
+    tool_mass = float(geometry.tool_mass)
+    force_d = reference.force
+    # desired_q's arithmetic, inline on locals (the same floats).
+    ref_radius, ref_rate = reference.radius, reference.rate
+    ref_theta1, ref_theta2 = reference.theta1, reference.theta2
+    cos, sin = math.cos, math.sin
+    record, law_step = rec.record, law.step
     wall0 = time.perf_counter()
     with World(scenario) as world:
+        set_efforts = world.set_efforts
+        contact_truth = world.read_contact_truth
+        step = world.step
         for k in range(steps):
-            readings = read_sensors(world)
-            received = readings
-            if inject is not None:
-                world.push_tool(inject.tool_push(readings.t))
-                received = inject(readings)
-            if received is not None:
-                meas = measurement_of(received, geometry.tool_mass)
+            if inject is None:
+                meas = _measure_world(world, tool_mass)
                 try:
-                    tau = law.step(meas)
+                    tau = law_step(meas)
                 except MeasurementError:
                     tau = np.zeros(5)  # refused as implausible: no push, states kept
-                if not np.all(np.isfinite(tau)):
-                    tau = np.zeros(5)  # the world refuses non-finite efforts; stop pushing
-            world.apply_efforts(tau)
-            if received is not readings:   # record the true state, not the faulty one
-                meas = measurement_of(readings, geometry.tool_mass)
-            tel = law.telemetry
+            else:
+                readings = read_sensors(world)
+                world.push_tool(inject.tool_push(readings.t))
+                received = inject(readings)
+                if received is not None:
+                    meas = measurement_of(received, tool_mass)
+                    try:
+                        tau = law_step(meas)
+                    except MeasurementError:
+                        tau = np.zeros(5)  # refused as implausible: no push, states kept
+                # else: a lost state step holds the last efforts
+                if received is not readings:   # record the true state, not the faulty one
+                    meas = measurement_of(readings, tool_mass)
+            # set_efforts raises ValueError (changing nothing) on a non-finite
+            # effort: then stop pushing, as the world refuses them.
+            try:
+                set_efforts(tau)
+            except ValueError:
+                if np.all(np.isfinite(tau)):
+                    raise
+                tau = np.zeros(5)
+                set_efforts(tau)
             gt_dict = None
             if truth:
-                normal_force, tilt = world.contact_truth()
+                normal_force, tilt = contact_truth()
                 gt_dict = {'force': normal_force, 'in_contact': normal_force > 0.0,
                            'tilt': tilt, 'alpha': alpha_true}
-            rec.record(meas.t, meas.q, desired_q(reference, meas.t), tel.force, reference.force,
-                       law.alpha_hat, tau, law.c_hat, law.omega_hat, law.eta, truth=gt_dict)
-            world.step()
-            bar.update(k + 1)
+            t = meas.t
+            a = ref_rate * t
+            record(t, meas.q, (ref_radius * cos(a), ref_radius * sin(a), a, ref_theta1,
+                               ref_theta2),
+                   law.telemetry.force, force_d, law.alpha_hat, tau, law.c_hat,
+                   law.omega_hat, law.eta, truth=gt_dict)
+            step()
+            if bar.enabled:
+                bar.update(k + 1)
             if rec.diverged:
                 break
         limits = [float(v) for v in world.effort_limits]
