@@ -19,6 +19,11 @@ Each step: the world's sensors are read (mobman_sim.sensors), the law's
 measurement is built from them exactly as the controller node builds it from
 messages (mobman_control.measurement.from_sensors), the law returns efforts,
 the world applies them and steps. One Recorder takes every step.
+
+Without faults the step takes a shorter road to the same floats: the
+world's sensor values go straight to measurement.measure (what from_sensors
+runs) through the helpers read_sensors uses, without the SensorReadings and
+arrays in between (test/test_hot_path.py checks the identity).
 """
 
 from dataclasses import dataclass

@@ -63,9 +63,8 @@ _step_simulation = pb.stepSimulation
 _TORQUE_CONTROL = pb.TORQUE_CONTROL
 _WORLD_FRAME = pb.WORLD_FRAME
 _from_iter = np.fromiter
-_acos = math.acos
 _FLOAT64 = np.dtype(np.float64)
-_atan2 = math.atan2
+_acos, _atan2, _sin, _cos = math.acos, math.atan2, math.sin, math.cos
 _isfinite = math.isfinite
 _new_object = object.__new__
 _set_attribute = object.__setattr__
@@ -315,7 +314,7 @@ class World:
         if self._disturbance is not None:
             amplitude, frequency = self._disturbance
             w = frequency * self._t
-            _apply_force(rid, -1, [amplitude * math.sin(w), amplitude * math.cos(w), 0.0],
+            _apply_force(rid, -1, [amplitude * _sin(w), amplitude * _cos(w), 0.0],
                          self._axle, _WORLD_FRAME, cid)
         if self._tool_push is not None:
             com = pb.getLinkState(rid, self._tool, physicsClientId=cid)[0]
