@@ -22,7 +22,6 @@ simulator node and the controller node must feed the law the same floats.
 
 import math
 
-from mobman_control.kinematics import sensor_rotation
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.measurement import (contact_force_world, from_sensors, measure,
@@ -124,8 +123,8 @@ def test_from_sensors_matches_the_numpy_original_bit_for_bit():
         m = from_sensors(*args)
         assert m.t == t
         assert type(m.q) is np.ndarray and m.q.shape == (6,)
-        assert (bits(m.q), bits(m.q_dot), bits(m.force)) == (bits(q), bits(q_dot),
-                                                              bits(force)), args
+        got = (bits(m.q), bits(m.q_dot), bits(m.force))
+        assert got == (bits(q), bits(q_dot), bits(force)), args
 
 
 def test_measure_is_from_sensors_on_floats():
