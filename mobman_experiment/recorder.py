@@ -18,11 +18,18 @@ The one recorder that both the in-process runner and the ROS demo feed.
 ``Recorder.record`` is called on every control step. It keeps exact running
 accumulators over every call (largest effort magnitudes, time out of contact,
 divergence) and stores every ``record_every``-th call as one row of a
-decimated time series in preallocated float64 chunks. docs/outputs.md
-defines every column and accumulator.
+decimated time series. Memory does not grow with the run: rows collect in
+one fixed buffer of ``chunk_rows`` float64 rows, and each full buffer is
+appended to an anonymous temporary file (created on the first spill, gone
+when the recorder is closed or collected, or the process ends); whatever
+needs the whole series reads it back from that file, block by block.
+docs/outputs.md defines every column and accumulator.
 """
 
+from collections.abc import Mapping
 import math
+import os
+import tempfile
 import warnings
 
 import numpy as np
@@ -45,6 +52,9 @@ COLUMNS = (
 DIVERGENCE_POSITION_M = 5.0
 DIVERGENCE_TILT_RAD = 0.6
 
+#: Column name -> index in a row.
+COLUMN_INDEX = {name: j for j, name in enumerate(COLUMNS)}
+
 _TWO_PI = 2.0 * math.pi
 _NAN = float('nan')
 _NDARRAY = np.ndarray
@@ -62,15 +72,23 @@ class Recorder:
     ``dt`` is the control period (s): every call stands for ``dt`` seconds in
     the contact-loss times. Rows are the calls with index 0, ``record_every``,
     ``2 record_every``, ... (counting from 0).
+
+    At most ``chunk_rows`` rows are held in memory; every full buffer is
+    appended to an anonymous temporary file in ``spill_dir`` (default: the
+    system temporary directory), created on the first spill. ``close()`` (or
+    a ``with`` block, or garbage collection) removes it; the accumulators
+    (``summary()``) stay available after it, the rows do not.
     """
 
     def __init__(self, dt, record_every=10, settle_window=5.0, contact_threshold=1.0,
-                 first_second=1.0, chunk_rows=4096):
+                 first_second=1.0, chunk_rows=1024, spill_dir=None):
         """Set the period, decimation and the thresholds of the accumulators."""
         if not dt > 0.0:
             raise ValueError('dt must be positive')
         if int(record_every) < 1:
             raise ValueError('record_every must be >= 1')
+        if int(chunk_rows) < 1:
+            raise ValueError('chunk_rows must be >= 1')
         self.dt = float(dt)
         self.record_every = int(record_every)
         self.settle_window = float(settle_window)
@@ -79,9 +97,15 @@ class Recorder:
         self.columns = COLUMNS
         self._ncols = len(COLUMNS)
         self._chunk_rows = int(chunk_rows)
-        self._chunks = []
-        self._row = self._chunk_rows    # index in the current chunk; full -> new chunk
+        self._row_bytes = self._ncols * 8
+        # The one in-memory buffer (pages are touched only as rows are written).
+        self._buf = np.empty((self._chunk_rows, self._ncols))
+        self._row = 0                   # rows in the buffer; full -> appended to the file
         self._rows = 0
+        self._spilled = 0               # rows in the file
+        self._file = None
+        self._spill_dir = spill_dir
+        self._closed = False
         self._tilt_now = _NAN
         # Calls from this time on count towards the contact-loss times (half-step
         # tolerance so that t = k dt with rounding error still counts).
@@ -235,9 +259,8 @@ class Recorder:
 
     def _store(self, t, vq, vd, vt, vc, force, force_d, alpha_hat, omega_hat, eta,
                in_contact, truth):
-        if self._row >= self._chunk_rows:
-            self._chunks.append(np.empty((self._chunk_rows, self._ncols)))
-            self._row = 0
+        if self._closed:
+            raise ValueError('record() on a closed Recorder')
         force_true = alpha_true = tilt = in_true = _NAN
         if truth is not None:
             g = truth.get
@@ -254,9 +277,37 @@ class Recorder:
         row += vt
         row += vc
         row += (omega_hat, eta, tilt)
-        self._chunks[-1][self._row] = row
+        self._buf[self._row] = row
         self._row += 1
         self._rows += 1
+        if self._row == self._chunk_rows:
+            self._spill()
+
+    def _spill(self):
+        """Append the buffered rows to the file (created on the first spill); empty the buffer."""
+        if self._file is None:
+            self._file = tempfile.TemporaryFile(dir=self._spill_dir, prefix='mobman-rows-',
+                                                suffix='.f64', buffering=0)
+        fd = self._file.fileno()
+        view = memoryview(self._buf).cast('B')[:self._row * self._row_bytes]
+        offset = self._spilled * self._row_bytes
+        while view:
+            n = os.pwrite(fd, view, offset)
+            view = view[n:]
+            offset += n
+        self._spilled += self._row
+        self._row = 0
+
+    def _read(self, out, start):
+        """Fill out (k, columns) with the k spilled rows from row start on."""
+        view = memoryview(out).cast('B')
+        offset = start * self._row_bytes
+        while view:
+            n = os.preadv(self._file.fileno(), [view], offset)
+            if n <= 0:
+                raise OSError('the recorder file is shorter than its rows')
+            view = view[n:]
+            offset += n
 
     # ------------------------------------------------------------------ results
 
@@ -279,27 +330,110 @@ class Recorder:
         """Return the number of stored rows."""
         return self._rows
 
+    @property
+    def buffered_rows(self):
+        """Return the number of rows held in memory (at most ``buffer_capacity``)."""
+        return self._row
+
+    @property
+    def buffer_capacity(self):
+        """Return the size of the in-memory buffer in rows (``chunk_rows``)."""
+        return self._chunk_rows
+
+    @property
+    def spilled_rows(self):
+        """Return the number of rows appended to the temporary file so far."""
+        return self._spilled
+
+    @property
+    def closed(self):
+        """Whether close() was called: the rows are gone, the accumulators are not."""
+        return self._closed
+
+    def close(self):
+        """Remove the temporary file and the buffer; summary() still works."""
+        self._closed = True
+        self._buf = None
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self):
+        """Return the recorder; ``with`` closes it at the end."""
+        return self
+
+    def __exit__(self, *exc):
+        """Close the recorder."""
+        self.close()
+
+    def _check_open(self):
+        if self._closed:
+            raise ValueError('the Recorder is closed: its rows are gone')
+
+    def iter_blocks(self, block_rows=None):
+        """
+        Yield the stored rows in order as (k, columns) float64 arrays of new memory.
+
+        Each block has at most ``block_rows`` rows (default ``chunk_rows``), so
+        a pass over a run of any length needs one block of memory.
+        """
+        self._check_open()
+        step = self._chunk_rows if block_rows is None else max(1, int(block_rows))
+        spilled, buffered = self._spilled, self._row
+        for start in range(0, spilled, step):
+            block = np.empty((min(step, spilled - start), self._ncols))
+            self._read(block, start)
+            yield block
+        for start in range(0, buffered, step):
+            yield self._buf[start:min(start + step, buffered)].copy()
+
+    def column(self, name):
+        """Return one column as a 1-D float64 array (read block by block)."""
+        j = COLUMN_INDEX[name]
+        out = np.empty(self._rows)
+        i = 0
+        for block in self.iter_blocks():
+            out[i:i + len(block)] = block[:, j]
+            i += len(block)
+        return out
+
+    def series(self):
+        """Return a lazy mapping column name -> array that reads a column when asked."""
+        return Series(self)
+
     def as_matrix(self):
         """Return the stored rows as one (rows, columns) float64 array (a copy)."""
-        if not self._chunks:
-            return np.empty((0, self._ncols))
-        full = self._chunks[:-1] + [self._chunks[-1][:self._row]]
-        return np.concatenate(full, axis=0)
+        self._check_open()
+        out = np.empty((self._rows, self._ncols))
+        if self._spilled:
+            self._read(out[:self._spilled], 0)
+        out[self._spilled:] = self._buf[:self._row]
+        return out
 
     def as_arrays(self):
         """Return the time series as a dict column name -> 1-D float64 array."""
-        data = self.as_matrix()
-        return {name: np.ascontiguousarray(data[:, j]) for j, name in enumerate(COLUMNS)}
+        cols = [np.empty(self._rows) for _ in COLUMNS]
+        i = 0
+        for block in self.iter_blocks():
+            k = len(block)
+            for j, col in enumerate(cols):
+                col[i:i + k] = block[:, j]
+            i += k
+        return dict(zip(COLUMNS, cols))
 
     def save_csv(self, path, fmt='%.17g'):
         """
         Write the time series as CSV: one header line of column names, then rows.
 
         The default format round-trips every float64 exactly; NaN is written
-        as ``nan``.
+        as ``nan``. The rows are written block by block (the bytes are those of
+        one ``np.savetxt`` of the whole series).
         """
-        np.savetxt(path, self.as_matrix(), fmt=fmt, delimiter=',',
-                   header=','.join(COLUMNS), comments='')
+        self._check_open()
+        with open(path, 'w', encoding='latin1') as f:
+            f.write(','.join(COLUMNS) + '\n')
+            for block in self.iter_blocks():
+                np.savetxt(f, block, fmt=fmt, delimiter=',')
 
     def summary(self):
         """Return the exact accumulators over every call as a JSON-ready dict."""
@@ -330,6 +464,35 @@ class Recorder:
             'final_alpha_hat': _opt_float(self._last_alpha_hat) if self._calls else None,
             'final_alpha_true': _opt_float(self._last_alpha_true),
         }
+
+
+class Series(Mapping):
+    """
+    Read-only mapping column name -> 1-D array of a Recorder's rows.
+
+    A column is read from the recorder (file and buffer) each time it is
+    asked for, so only the columns in use are ever in memory.
+    """
+
+    def __init__(self, recorder):
+        """Wrap the recorder."""
+        self._rec = recorder
+
+    def __getitem__(self, name):
+        """Read the column."""
+        return self._rec.column(name)
+
+    def __contains__(self, name):
+        """Whether name is a column (nothing is read)."""
+        return name in COLUMN_INDEX
+
+    def __iter__(self):
+        """Iterate over the column names in storage order."""
+        return iter(COLUMNS)
+
+    def __len__(self):
+        """Return the number of columns."""
+        return len(COLUMNS)
 
 
 def _opt_float(x):

@@ -12,9 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Recorder: decimation, exact accumulators, divergence, CSV round trip, cost."""
+"""Recorder: decimation, accumulators, divergence, CSV round trip, bounded memory, cost."""
 
+import gc
 import math
+import os
 import time
 
 from mobman_experiment.recorder import COLUMNS, read_csv, Recorder, wrap_angle
@@ -250,3 +252,113 @@ def test_record_is_cheap():
     assert rec.rows == n // 10
     # About 5 us on the development machine; the bound only catches gross regressions.
     assert per_call < 40e-6, per_call
+
+
+def _truthful(k):
+    return {'force': 0.5 * k, 'in_contact': k % 3 != 0, 'tilt': 1e-4 * k, 'alpha': 1.0}
+
+
+def _same(a, b):
+    """Bit-for-bit equality (NaN included)."""
+    return a.shape == b.shape and np.array_equal(a.view(np.int64), b.view(np.int64))
+
+
+def test_memory_stays_bounded_and_rows_come_back(tmp_path):
+    """However many rows, at most chunk_rows are in memory; the rest come back from the file."""
+    n = 20000
+    small = Recorder(DT, record_every=1, chunk_rows=64, spill_dir=str(tmp_path))
+    whole = Recorder(DT, record_every=1, chunk_rows=n + 1)    # never spills: the reference
+    buf = small._buf
+    for k in range(n):
+        t = k * DT
+        args = (t, _q(t), _qd(t), 10.0 + math.sin(k), 10.0, 0.1 * k, np.full(5, k * 0.25),
+                ONES, 0.0, -1.0 * k, _truthful(k) if k % 5 else None)
+        small.record(*args)
+        whole.record(*args)
+        assert small.buffered_rows <= small.buffer_capacity == 64
+    assert small._buf is buf and buf.shape == (64, len(COLUMNS))    # the buffer never grew
+    assert whole.spilled_rows == 0 and whole._file is None
+    assert small.rows == len(small) == n
+    assert small.spilled_rows == 64 * (n // 64) and small.buffered_rows == n % 64
+    assert small.spilled_rows + small.buffered_rows == small.rows
+    assert os.listdir(tmp_path) == []          # the file has no name: nothing is left behind
+    ref = whole.as_matrix()
+    assert _same(small.as_matrix(), ref)
+    assert _same(np.concatenate(list(small.iter_blocks(block_rows=1000))), ref)
+    assert all(len(b) <= 1000 for b in small.iter_blocks(block_rows=1000))
+    a, b = small.as_arrays(), whole.as_arrays()
+    assert list(a) == list(COLUMNS)
+    for j, name in enumerate(COLUMNS):
+        assert _same(a[name], b[name]) and _same(small.column(name), ref[:, j]), name
+        assert a[name].flags.c_contiguous
+    series = small.series()
+    assert list(series) == list(COLUMNS) and 'tau_3' in series and 'nope' not in series
+    assert _same(series['eta'], -1.0 * np.arange(n))
+    np.testing.assert_array_equal(a['t'], np.arange(n) * DT)
+    small.save_csv(str(tmp_path / 'small.csv'))
+    whole.save_csv(str(tmp_path / 'whole.csv'))
+    with open(tmp_path / 'small.csv', 'rb') as f1, open(tmp_path / 'whole.csv', 'rb') as f2:
+        assert f1.read() == f2.read()
+    assert small.summary() == whole.summary()
+
+
+def test_csv_bytes_are_those_of_one_savetxt(tmp_path):
+    """Writing block by block gives exactly the bytes of np.savetxt of the whole matrix."""
+    for n, chunk in ((0, 4), (1, 4), (4, 4), (1001, 4), (1001, 1024)):
+        rec = Recorder(DT, record_every=1, chunk_rows=chunk)
+        _feed(rec, n, truth=lambda k: _truthful(k) if k % 2 else None)
+        rec.save_csv(str(tmp_path / 'streamed.csv'))
+        np.savetxt(str(tmp_path / 'whole.csv'), rec.as_matrix(), fmt='%.17g', delimiter=',',
+                   header=','.join(COLUMNS), comments='')
+        assert (tmp_path / 'streamed.csv').read_bytes() == (tmp_path / 'whole.csv').read_bytes()
+
+
+def test_short_runs_never_touch_the_disk():
+    rec = Recorder(DT, chunk_rows=1024)
+    _feed(rec, 10 * 1023)
+    assert rec.rows == 1023 and rec._file is None and rec.spilled_rows == 0
+    _feed(rec, 10)
+    assert rec.spilled_rows == 1024 and rec.buffered_rows == 0 and rec._file is not None
+
+
+def test_close_removes_the_file_and_keeps_the_summary():
+    rec = Recorder(DT, record_every=1, chunk_rows=8)
+    _feed(rec, 100)
+    fd = rec._file.fileno()
+    os.fstat(fd)                                # open
+    summary = rec.summary()
+    rec.close()
+    assert rec.closed and rec._file is None and rec._buf is None
+    with pytest.raises(OSError):
+        os.fstat(fd)                            # the descriptor (and with it the file) is gone
+    assert rec.summary() == summary and rec.rows == 100
+    for read in (rec.as_matrix, rec.as_arrays, lambda: rec.column('t'),
+                 lambda: rec.series()['t'], lambda: rec.save_csv(os.devnull)):
+        with pytest.raises(ValueError):
+            read()
+    with pytest.raises(ValueError):
+        rec.record(1.0, _q(1.0), _qd(1.0), 10.0, 10.0, 0.1, np.zeros(5), ONES, 0.0, 0.0)
+    rec.close()                                 # twice is harmless
+
+
+def test_with_block_and_garbage_collection_remove_the_file():
+    with Recorder(DT, record_every=1, chunk_rows=8) as rec:
+        _feed(rec, 20)
+        fd = rec._file.fileno()
+    assert rec.closed
+    with pytest.raises(OSError):
+        os.fstat(fd)
+
+    def spilled():
+        r = Recorder(DT, record_every=1, chunk_rows=8)
+        _feed(r, 20)
+        return r._file.fileno()
+    fd = spilled()
+    gc.collect()
+    with pytest.raises(OSError):
+        os.fstat(fd)
+
+
+def test_chunk_rows_must_be_positive():
+    with pytest.raises(ValueError):
+        Recorder(DT, chunk_rows=0)
