@@ -17,13 +17,16 @@ The one metrics function of a run, and the paper's targets it is judged by.
 
 ``compute_metrics`` turns a recorder (or the arrays of a saved run) and the
 recorder's exact accumulators into a JSON-ready dict; docs/outputs.md gives
-the exact definition of every key.
+the exact definition of every key. A recorder is read in two passes of one
+block each, so the memory needed does not grow with the length of the run.
 """
 
 import json
 import math
 
 import numpy as np
+
+from .recorder import COLUMN_INDEX, COLUMNS
 
 #: The paper's claims (issue 3), as (key, metric, comparison, threshold).
 TARGETS = (
@@ -41,10 +44,91 @@ TARGETS = (
 LIMIT_RTOL = 1e-9
 
 
+#: Distinct row spacings counted exactly before the median falls back to all of them.
+MAX_DISTINCT_SPACINGS = 4096
+
+
 def _arrays_of(rec_or_arrays):
     if hasattr(rec_or_arrays, 'as_arrays'):
         return rec_or_arrays.as_arrays()
     return {k: np.asarray(v, dtype=np.float64) for k, v in rec_or_arrays.items()}
+
+
+def _median_of_counts(counts, total):
+    """Return np.median of ``total`` values given as {value: count} (no NaN among them)."""
+    lo_i, hi_i = (total - 1) // 2, total // 2
+    lo = hi = None
+    seen = 0
+    for v in sorted(counts):
+        seen += counts[v]
+        if lo is None and seen > lo_i:
+            lo = v
+        if seen > hi_i:
+            hi = v
+            break
+    if lo_i == hi_i:
+        return lo
+    return float(np.mean(np.array([lo, hi])))     # as np.median averages the middle two
+
+
+def _spacing(blocks):
+    """
+    Scan the rows once: return (rows, median of np.diff(t), last row or None).
+
+    The median is exact: the spacings are counted by value (a uniform series
+    has a handful of distinct ones); only past MAX_DISTINCT_SPACINGS distinct
+    values are they kept whole, as np.median would need them.
+    """
+    counts, whole, nan = {}, None, False
+    n, prev, last = 0, None, None
+    for block in blocks:
+        t = block[:, 0]
+        d = np.diff(t) if prev is None else np.diff(t, prepend=prev)
+        prev, last, n = t[-1], block[-1].copy(), n + len(block)
+        if whole is not None:
+            whole.append(d)
+            continue
+        if np.isnan(d).any():
+            nan = True
+            d = d[~np.isnan(d)]
+        values, k = np.unique(d, return_counts=True)
+        for v, c in zip(values.tolist(), k.tolist()):
+            counts[v] = counts.get(v, 0) + c
+        if len(counts) > MAX_DISTINCT_SPACINGS:
+            whole = [np.repeat(np.array(list(counts), dtype=np.float64),
+                               list(counts.values()))]
+    if n < 2:
+        return n, 0.0, last
+    if whole is not None:
+        if nan:
+            whole.append(np.array([np.nan]))
+        return n, float(np.median(np.concatenate(whole))), last
+    if nan:
+        return n, float('nan'), last
+    return n, float(_median_of_counts(counts, n - 1)), last
+
+
+def _recorder_view(rec, window):
+    """
+    Return (rows, window arrays, last row, last finite alpha_true) of a Recorder.
+
+    Exactly what window_mask and the row fallbacks of compute_metrics select
+    from ``rec.as_arrays()``, found in two passes of one block each.
+    """
+    n, h, last = _spacing(rec.iter_blocks())
+    picked, alpha_true = [], None
+    j_alpha = COLUMN_INDEX['alpha_true']
+    if n:
+        threshold = last[0] - window + 0.5 * h
+        for block in rec.iter_blocks():
+            picked.append(block[block[:, 0] > threshold])
+            at = block[:, j_alpha]
+            at = at[np.isfinite(at)]
+            if at.size:
+                alpha_true = at[-1]
+    rows = np.concatenate(picked) if picked else np.empty((0, len(COLUMNS)))
+    w = {name: np.ascontiguousarray(rows[:, j]) for j, name in enumerate(COLUMNS)}
+    return n, w, last, alpha_true
 
 
 def _num(x):
@@ -113,22 +197,36 @@ def compute_metrics(rec_or_arrays, summary=None, alpha_true=None, effort_limits=
     column); effort_limits: the five effort limits; window: the settling
     window (s) over which the RMS errors are taken.
     """
-    a = _arrays_of(rec_or_arrays)
-    t = a['t']
-    n = t.size
-    dt_row = float(np.median(np.diff(t))) if n > 1 else 0.0
     source = 'exact'
     if summary is None and hasattr(rec_or_arrays, 'summary'):
         summary = rec_or_arrays.summary()
-    if summary is None:
-        summary = _rows_summary(a, dt_row)
-        source = 'rows'
+    if hasattr(rec_or_arrays, 'iter_blocks') and summary is not None:
+        # A Recorder: stream it (two passes of one block) rather than load the run.
+        n, w, last, last_alpha_true = _recorder_view(rec_or_arrays, window)
+        last_t = last[0] if n else None
+        last_alpha_hat = last[COLUMN_INDEX['alpha_hat']] if n else None
+        has_alpha_true = True
+    else:
+        a = _arrays_of(rec_or_arrays)
+        t = a['t']
+        n = t.size
+        dt_row = float(np.median(np.diff(t))) if n > 1 else 0.0
+        if summary is None:
+            summary = _rows_summary(a, dt_row)
+            source = 'rows'
+        mask = window_mask(t, window)
+        w = {k: v[mask] for k, v in a.items()}
+        last_t = t[-1] if n else None
+        last_alpha_hat = a['alpha_hat'][-1] if n else None
+        has_alpha_true = 'alpha_true' in a
+        last_alpha_true = None
+        if has_alpha_true:
+            finite = a['alpha_true'][np.isfinite(a['alpha_true'])]
+            last_alpha_true = finite[-1] if finite.size else None
 
-    mask = window_mask(t, window)
-    w = {k: v[mask] for k, v in a.items()}
     m = {}
     m['window_s'] = float(window)
-    m['window_rows'] = int(np.count_nonzero(mask))
+    m['window_rows'] = int(w['t'].size)
     m['window_start_t'] = _num(w['t'][0]) if m['window_rows'] else None
     m['window_end_t'] = _num(w['t'][-1]) if m['window_rows'] else None
     m['rms_position_error_m'] = _rms_sum(w['e_x'], w['e_y'])
@@ -143,12 +241,11 @@ def compute_metrics(rec_or_arrays, summary=None, alpha_true=None, effort_limits=
 
     final_alpha_hat = summary.get('final_alpha_hat')
     if final_alpha_hat is None and n:
-        final_alpha_hat = a['alpha_hat'][-1]
+        final_alpha_hat = last_alpha_hat
     if alpha_true is None:
         alpha_true = summary.get('final_alpha_true')
-    if alpha_true is None and 'alpha_true' in a:
-        finite = a['alpha_true'][np.isfinite(a['alpha_true'])]
-        alpha_true = finite[-1] if finite.size else None
+    if alpha_true is None and has_alpha_true:
+        alpha_true = last_alpha_true
     m['final_alpha_hat'] = _num(final_alpha_hat)
     m['alpha_true'] = _num(alpha_true)
     if m['final_alpha_hat'] is not None and m['alpha_true']:
@@ -187,7 +284,7 @@ def compute_metrics(rec_or_arrays, summary=None, alpha_true=None, effort_limits=
     m['accumulators'] = source
 
     if sim_seconds is None:
-        sim_seconds = summary.get('t_last', t[-1] if n else None)
+        sim_seconds = summary.get('t_last', last_t)
     m['sim_seconds'] = _num(sim_seconds)
     m['wall_seconds'] = _num(wall_seconds)
     if m['sim_seconds'] is not None and m['wall_seconds']:

@@ -239,3 +239,69 @@ def test_empty_run_does_not_crash():
     assert m['rms_position_error_m'] is None and m['window_rows'] == 0
     assert m['all_targets_met'] is False
     assert m['real_time_factor'] is None
+
+
+def _spilling_recorder(n, t_of=lambda k: k * 1e-3, chunk_rows=16):
+    rec = Recorder(1e-3, chunk_rows=chunk_rows)
+    for k in range(n):
+        t = t_of(k)
+        qd = [2.0 * math.cos(t), 2.0 * math.sin(t), t, 0.5 * math.pi, 0.5 * math.pi]
+        q = [qd[0] + 0.01 * math.sin(3 * t), qd[1] - 0.001 * t, qd[2] + 0.002, qd[3], qd[4], 0.1]
+        truth = {'force': 10.0 + math.cos(t), 'in_contact': True, 'tilt': 0.0,
+                 'alpha': 1.0 if k < n - 500 else float('nan')} if k % 7 else None
+        rec.record(t, q, qd, 10.0 + 0.1 * math.sin(7 * t), 10.0, 0.95 + 1e-6 * k,
+                   [1.0, 0.0, -2.0, 0.0, 3.0], [1.0] * 5, 0.0, 0.0, truth)
+    return rec
+
+
+def _refuse_whole_series(rec, monkeypatch):
+    def refuse():
+        raise AssertionError('the whole series was loaded')
+    monkeypatch.setattr(rec, 'as_arrays', refuse)
+    monkeypatch.setattr(rec, 'as_matrix', refuse)
+
+
+@pytest.mark.parametrize('t_of', [
+    lambda k: k * 1e-3,                                       # the runner's clock
+    lambda k: k * 1e-3 + 1e-6 * math.sin(k),                  # jitter: many distinct spacings
+    lambda k: (k % 4000) * 1e-3,                              # time going back
+], ids=['uniform', 'jitter', 'backwards'])
+def test_recorder_is_streamed_and_gives_the_arrays_metrics(monkeypatch, t_of):
+    """From a recorder the metrics read two passes of one block, with the arrays' values."""
+    rec = _spilling_recorder(12000, t_of)
+    assert rec.spilled_rows > 1000 and rec.buffered_rows < rec.buffer_capacity
+    expected = metrics.compute_metrics(rec.as_arrays(), rec.summary(), None, LIMITS, None, 2.0)
+    for cap in (metrics.MAX_DISTINCT_SPACINGS, 2):           # exact counts, then all spacings
+        monkeypatch.setattr(metrics, 'MAX_DISTINCT_SPACINGS', cap)
+        with monkeypatch.context() as mp:
+            _refuse_whole_series(rec, mp)
+            got = metrics.compute_metrics(rec, None, None, LIMITS, None, 2.0)
+        assert got == expected
+        for window in (0.5, 3.3, 50.0):
+            assert (metrics.compute_metrics(rec, None, 1.0, LIMITS, 12.0, 2.0, window)
+                    == metrics.compute_metrics(rec.as_arrays(), rec.summary(), 1.0, LIMITS,
+                                               12.0, 2.0, window))
+    assert expected['window_rows'] > 0
+
+
+def test_streamed_median_is_numpys():
+    """The spacing median from counted values equals np.median, odd and even counts."""
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 3, 10, 11, 1000, 1001):
+        for values in (rng.normal(size=n), rng.integers(0, 4, size=n).astype(float) * 0.1):
+            counts = {}
+            for v in values.tolist():
+                counts[v] = counts.get(v, 0) + 1
+            assert metrics._median_of_counts(counts, n) == np.median(values)
+
+
+def test_empty_and_single_row_recorders():
+    for n in (0, 1):
+        rec = Recorder(1e-3)
+        for k in range(n):
+            rec.record(0.0, [2, 0, 1.5, 1.5, 1.5, 0.1], [2, 0, 1.5, 1.5, 1.5], 10.0, 10.0, 0.9,
+                       [0.0] * 5, [1.0] * 5, 0.0, 0.0)
+        m = metrics.compute_metrics(rec, None, 1.0, LIMITS, None, 1.0)
+        assert m == metrics.compute_metrics(rec.as_arrays(), rec.summary(), 1.0, LIMITS, None,
+                                            1.0)
+        assert m['window_rows'] == n
