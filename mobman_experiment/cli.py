@@ -123,8 +123,9 @@ def main(argv=None):
     write_json(m, os.path.join(args.out, 'metrics.json'))
     result.recorder.save_csv(os.path.join(args.out, 'timeseries.csv'))
     if not args.no_figures:
-        make_figures(result.recorder.as_arrays(), args.out, effort_limits=result.effort_limits,
+        make_figures(result.recorder, args.out, effort_limits=result.effort_limits,
                      title_suffix=f' ({config.variant})', alpha_true=scenario.surface.alpha)
+    result.recorder.close()           # its temporary file of rows goes now
     keys = ('rms_position_error_m', 'rms_heading_error_rad', 'rms_arm_error_rad',
             'rms_force_error_n', 'final_alpha_hat', 'contact_lost_s', 'diverged',
             'all_targets_met', 'real_time_factor')

@@ -168,11 +168,14 @@ def make_figures(arrays, out_dir, effort_limits=None, title_suffix='', alpha_tru
     Write the three figures into out_dir (created if needed); return their paths.
 
     arrays: dict column -> array (``Recorder.as_arrays()`` or
-    ``recorder.read_csv``), or a ``Recorder``; effort_limits: the five effort
-    limits drawn as dashed lines; alpha_true: drawn when the arrays carry no
-    alpha_true column.
+    ``recorder.read_csv``), or a ``Recorder`` (read a column at a time, so
+    only the columns of the figure being drawn are in memory);
+    effort_limits: the five effort limits drawn as dashed lines; alpha_true:
+    drawn when the arrays carry no alpha_true column.
     """
-    if hasattr(arrays, 'as_arrays'):
+    if hasattr(arrays, 'series'):
+        arrays = arrays.series()
+    elif hasattr(arrays, 'as_arrays'):
         arrays = arrays.as_arrays()
     os.makedirs(out_dir, exist_ok=True)
     return [fig_tracking(arrays, out_dir, title_suffix),

@@ -28,8 +28,8 @@ SIZES = {'fig2_tracking.png': (9, 9), 'fig3_torques.png': (9, 8),
          'fig4_force_alpha.png': (9, 7)}
 
 
-def _run(n, truth=True, dt=1e-3):
-    rec = Recorder(dt)
+def _run(n, truth=True, dt=1e-3, chunk_rows=1024):
+    rec = Recorder(dt, chunk_rows=chunk_rows)
     for k in range(n):
         t = k * dt
         d = math.exp(-t)
@@ -91,3 +91,18 @@ def test_figures_from_saved_csv(tmp_path):
     rec.save_csv(str(tmp_path / 'series.csv'))
     a = read_csv(str(tmp_path / 'series.csv'))
     _check(plots.make_figures(a, str(tmp_path), LIMITS), tmp_path)
+
+
+def test_a_spilled_recorder_draws_the_same_figures_column_by_column(tmp_path, monkeypatch):
+    """A Recorder is read a column at a time from its file; the PNGs are those of its arrays."""
+    rec, src = _run(3000, chunk_rows=64), _run(3000)     # the same rows: spilled, in memory
+    assert rec.spilled_rows == 256 and rec.rows == src.rows == 300 and src.spilled_rows == 0
+    ref = plots.make_figures(src.as_arrays(), str(tmp_path / 'a'), LIMITS, alpha_true=1.0)
+
+    def refuse():
+        raise AssertionError('the whole series was loaded')
+    monkeypatch.setattr(rec, 'as_arrays', refuse)
+    got = plots.make_figures(rec, str(tmp_path / 'b'), LIMITS, alpha_true=1.0)
+    for p, q in zip(ref, got):
+        with open(p, 'rb') as f1, open(q, 'rb') as f2:
+            assert f1.read() == f2.read(), os.path.basename(p)
