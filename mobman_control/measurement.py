@@ -61,10 +61,21 @@ def contact_force_world(q, sensor_force, tool_mass):
 
 
 _array = np.array
+_new_object = object.__new__
+_set_attribute = object.__setattr__
 _dot = np.dot
 _atan2, _cos, _sin, _isfinite = math.atan2, math.cos, math.sin, math.isfinite
 _HALF_PI = 0.5 * math.pi
 _G0, _G1, _G2 = GRAVITY.tolist()
+
+
+def new_measurement(t, q, q_dot, force):
+    """Return Measurement(t, q, q_dot, force), made at half the cost of its __init__."""
+    # The frozen dataclass's __init__ sets each field via object.__setattr__;
+    # filling __dict__ at once gives the same object (type, fields, equality).
+    meas = _new_object(Measurement)
+    _set_attribute(meas, '__dict__', {'t': t, 'q': q, 'q_dot': q_dot, 'force': force})
+    return meas
 
 
 def measure(t, x, y, qx, qy, qz, qw, vf, vl, wz, a0, a1, a2, d0, d1, d2, f0, f1, f2,
@@ -127,4 +138,4 @@ def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
         float(base_twist[0]), float(base_twist[1]), float(base_twist[5]),
         float(a0), float(a1), float(a2), float(d0), float(d1), float(d2),
         float(f0), float(f1), float(f2), float(tool_mass))
-    return Measurement(t, _array(q), _array(q_dot), _array(force))
+    return new_measurement(t, _array(q), _array(q_dot), _array(force))

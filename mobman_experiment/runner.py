@@ -33,7 +33,7 @@ import time
 
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
-from mobman_control.measurement import from_sensors, measure, Measurement, MeasurementError
+from mobman_control.measurement import from_sensors, measure, MeasurementError, new_measurement
 from mobman_sim.sensors import odometry, read_sensors, stamp_time
 from mobman_sim.world import World
 import numpy as np
@@ -67,10 +67,6 @@ def desired_q(reference, t):
             reference.theta1, reference.theta2)
 
 
-_new_object = object.__new__
-_set_attribute = object.__setattr__
-
-
 def _measure_world(world, tool_mass):
     """
     Return measurement_of(read_sensors(world), tool_mass), from floats.
@@ -86,11 +82,7 @@ def _measure_world(world, tool_mass):
                                  vf, vl, row[8], row[3], row[4], row[5],
                                  row[9], row[10], row[11], row[16], row[17], row[18],
                                  tool_mass)
-    # Measurement's dataclass __init__ sets each field via object.__setattr__;
-    # filling __dict__ at once gives the same object.
-    meas = _new_object(Measurement)
-    _set_attribute(meas, '__dict__', {'t': t, 'q': q, 'q_dot': q_dot, 'force': force})
-    return meas
+    return new_measurement(t, q, q_dot, force)
 
 
 class _Progress:

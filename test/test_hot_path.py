@@ -20,12 +20,14 @@ from_sensors ran before the float fast path; the in-process runner, the
 simulator node and the controller node must feed the law the same floats.
 """
 
+from dataclasses import FrozenInstanceError
 import math
 
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.measurement import (contact_force_world, from_sensors, measure,
-                                        MeasurementError, yaw_from_quaternion)
+                                        Measurement, MeasurementError, new_measurement,
+                                        yaw_from_quaternion)
 from mobman_control.params import load_config
 from mobman_experiment.cli import default_path
 from mobman_experiment.recorder import Recorder
@@ -125,6 +127,15 @@ def test_from_sensors_matches_the_numpy_original_bit_for_bit():
         assert type(m.q) is np.ndarray and m.q.shape == (6,)
         got = (bits(m.q), bits(m.q_dot), bits(m.force))
         assert got == (bits(q), bits(q_dot), bits(force)), args
+
+
+def test_new_measurement_is_a_measurement():
+    fields = (1.5, (1.0, 2.0, 3.0, 4.0, 5.0, 6.0), (0.0,) * 6, (1.0, 2.0, 3.0))
+    m = new_measurement(*fields)
+    assert type(m) is Measurement and m == Measurement(*fields)
+    assert (m.t, m.q, m.q_dot, m.force) == fields
+    with pytest.raises(FrozenInstanceError):
+        m.t = 2.0
 
 
 def test_measure_is_from_sensors_on_floats():
