@@ -77,11 +77,11 @@ def _measure_world(world, tool_mass):
     any sequence, and a tuple is cheaper to make and to read than an array.
     """
     t, row, _ = world.sensor_values()
-    qz, qw, vf, vl = odometry(row[2], row[6], row[7])
-    t, q, q_dot, force = measure(stamp_time(t), row[0], row[1], 0.0, 0.0, qz, qw,
-                                 vf, vl, row[8], row[3], row[4], row[5],
-                                 row[9], row[10], row[11], row[16], row[17], row[18],
-                                 tool_mass)
+    (x, y, theta, th1, th2, th3, vx, vy, wz, dth1, dth2, dth3,
+     _, _, _, _, fx, fy, fz, _, _, _) = row
+    qz, qw, vf, vl = odometry(theta, vx, vy)
+    t, q, q_dot, force = measure(stamp_time(t), x, y, 0.0, 0.0, qz, qw, vf, vl, wz,
+                                 th1, th2, th3, dth1, dth2, dth3, fx, fy, fz, tool_mass)
     return new_measurement(t, q, q_dot, force)
 
 

@@ -436,7 +436,8 @@ class World:
         for cp in _get_contact_points(self.robot_id, self.surface_id, self._tool, -1,
                                       self._cid):
             total += cp[9]
-        qx, qy = self._orn_xy
+        orn = self._orn
+        qx, qy = orn[0], orn[1]
         czz = 1.0 - 2.0 * (qx * qx + qy * qy)
         return total, _acos(min(1.0, max(-1.0, czz)))
 
@@ -502,7 +503,7 @@ class World:
         pos, orn = _get_base_pose(rid, cid)
         lin, ang = _get_base_velocity(rid, cid)
         qx, qy, qz, qw = orn
-        self._orn_xy = (qx, qy)             # for read_contact_truth's tilt
+        self._orn = orn                     # for read_contact_truth's tilt
         # Rotation of the COM offset (base x axis) and the yaw of the base.
         r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
         r10 = 2.0 * (qx * qy + qz * qw)
