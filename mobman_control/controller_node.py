@@ -27,9 +27,17 @@ layout in :data:`STATE_FIELDS`) and ``/diagnostics``.
 Bad or stale input never drives the robot: zero efforts go out and the
 diagnostics say why, until good data returns. All the law's gains are
 parameters (see ``mobman_control.ros_params``).
+
+The three state topics are taken as serialised CDR and read with
+``mobman_control.node_main``'s decoders (no Python message objects), and
+``~/state`` is written the same way, when :func:`cdr_supported` says the
+middleware's serialisation is that codec's; otherwise as message objects.
+``state_batch`` > 1 sends that many ~/state rows per message.
 """
 
+from array import array
 import math
+import struct
 
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray
@@ -40,15 +48,23 @@ from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.measurement import from_sensors
 from mobman_control.measurement import MeasurementError
+from mobman_control.node_main import cdr_supported
+from mobman_control.node_main import CdrError
+from mobman_control.node_main import decode_joint_state
+from mobman_control.node_main import decode_odometry
+from mobman_control.node_main import decode_wrench_stamped
+from mobman_control.node_main import Float64ArrayCdr
 from mobman_control.node_main import run_node
 from mobman_control.ros_params import LiveConfig
 from mobman_control.ros_params import package_file
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange
+from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import MultiArrayDimension
@@ -68,10 +84,25 @@ STATE_FIELDS = (
     'tau_l', 'tau_r', 'tau_1', 'tau_2', 'tau_3',
 )
 
+#: Largest state_batch (rows of ~/state per message).
+STATE_BATCH_MAX = 1000
+
 _OK = DiagnosticStatus.OK
 _WARN = DiagnosticStatus.WARN
 _ERROR = DiagnosticStatus.ERROR
 _STALE = DiagnosticStatus.STALE
+
+
+def state_layout(rows):
+    """
+    Return the layout (label, size, stride) of a ~/state message of ``rows`` cycles.
+
+    One row: [STATE_FIELDS] (dim[0].label names the fields); more:
+    [cycles, STATE_FIELDS] (dim[1].label names them), row-major.
+    """
+    n = len(STATE_FIELDS)
+    fields = (','.join(STATE_FIELDS), n, n)
+    return (fields,) if rows == 1 else (('cycles', rows, rows * n), fields)
 
 
 def stamp_ns(stamp):
@@ -144,12 +175,22 @@ class ControllerNode(Node):
         self.sensor_frame = self.get_parameter('sensor_frame').value
         self.state_timeout = self.get_parameter('state_timeout').value
         self._publish_state = self.get_parameter('publish_state').value
+        self.state_batch = self.get_parameter('state_batch').value
+        self.add_post_set_parameters_callback(self._on_node_parameters)
 
+        # Serialised CDR in and out (no message objects) if the middleware's is ours.
+        self.cdr = cdr_supported()
         qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
         self._sync = StampSynchronizer(3)
-        self.create_subscription(JointState, 'joint_states', self._on_joint_states, qos)
-        self.create_subscription(Odometry, 'odom', self._on_odom, qos)
-        self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, qos)
+        raw = {'raw': True} if self.cdr else {}
+        self.create_subscription(
+            JointState, 'joint_states',
+            self._on_joint_states_cdr if self.cdr else self._on_joint_states, qos, **raw)
+        self.create_subscription(Odometry, 'odom',
+                                 self._on_odom_cdr if self.cdr else self._on_odom, qos, **raw)
+        self.create_subscription(
+            WrenchStamped, 'wrench', self._on_wrench_cdr if self.cdr else self._on_wrench,
+            qos, **raw)
         self._cmd_pub = self.create_publisher(Float64MultiArray, '~/effort_commands', qos)
         self._state_pub = self.create_publisher(Float64MultiArray, '~/state', 1000)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
@@ -157,10 +198,8 @@ class ControllerNode(Node):
         self._cmd = Float64MultiArray()
         self._cmd.layout.dim = [MultiArrayDimension(label='joints', size=5, stride=5)]
         self._zeros = [0.0] * 5
-        self._state = Float64MultiArray()
-        n = len(STATE_FIELDS)
-        self._state.layout.dim = [MultiArrayDimension(label=','.join(STATE_FIELDS),
-                                                      size=n, stride=n)]
+        self._state_rows = []              # rows of ~/state not yet published, flat
+        self._state_cdr = {}               # rows -> Float64ArrayCdr of that layout
         self._js_names = None
         self._js_index = None
 
@@ -209,26 +248,77 @@ class ControllerNode(Node):
         self.declare_parameter('publish_state', True, ParameterDescriptor(
             description='publish ~/state (tracking errors and estimates) every cycle',
             read_only=True))
+        self.declare_parameter('state_batch', 1, ParameterDescriptor(
+            description='rows of ~/state per message: 1 sends each cycle as it is computed '
+                        '(layout [fields]); n > 1 sends n cycles at once (layout [cycles, '
+                        'fields]), n times fewer messages, none left out',
+            integer_range=[IntegerRange(from_value=1, to_value=STATE_BATCH_MAX, step=1)],
+            read_only=True))
+
+    def _on_node_parameters(self, parameters):
+        for p in parameters:
+            if p.name == 'state_timeout':
+                self.state_timeout = p.value
 
     # -- input ---------------------------------------------------------------
+    # Each topic gives the synchroniser the values the cycle uses: joint states
+    # (names, positions, velocities), odometry (pose x y z qx qy qz qw, twist
+    # vx vy vz wx wy wz), wrench (frame_id, force); from a message object or
+    # decoded from its CDR (the same floats).
     def _on_joint_states(self, msg):
-        self._offer(0, msg)
+        self._offer(0, stamp_ns(msg.header.stamp),
+                    (tuple(msg.name), msg.position, msg.velocity))
 
     def _on_odom(self, msg):
-        self._offer(1, msg)
+        p, o = msg.pose.pose.position, msg.pose.pose.orientation
+        lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+        self._offer(1, stamp_ns(msg.header.stamp), ((p.x, p.y, p.z, o.x, o.y, o.z, o.w),
+                                                    (lin.x, lin.y, lin.z,
+                                                     ang.x, ang.y, ang.z)))
 
     def _on_wrench(self, msg):
-        self._offer(2, msg)
+        f = msg.wrench.force
+        self._offer(2, stamp_ns(msg.header.stamp), (msg.header.frame_id, (f.x, f.y, f.z)))
 
-    def _offer(self, slot, msg):
-        ns = stamp_ns(msg.header.stamp)
-        group = self._sync.add(slot, ns, msg)
+    def _on_joint_states_cdr(self, data):
+        try:
+            ns, names, positions, velocities = decode_joint_state(data)
+        except (CdrError, struct.error):
+            return self._undecoded(data, JointState, self._on_joint_states)
+        self._offer(0, ns, (names, positions, velocities))
+
+    def _on_odom_cdr(self, data):
+        try:
+            ns, pose, twist = decode_odometry(data)
+        except (CdrError, struct.error):
+            return self._undecoded(data, Odometry, self._on_odom)
+        self._offer(1, ns, (pose, twist))
+
+    def _on_wrench_cdr(self, data):
+        try:
+            ns, frame, force, _ = decode_wrench_stamped(data)
+        except (CdrError, struct.error):
+            return self._undecoded(data, WrenchStamped, self._on_wrench)
+        self._offer(2, ns, (frame, force))
+
+    def _undecoded(self, data, msg_type, handler):
+        """Hand bytes in another encapsulation to rclpy's deserialiser."""
+        try:
+            msg = deserialize_message(data, msg_type)
+        except Exception as exc:     # noqa: B902 - whatever rclpy raises: drop it
+            self.get_logger().warning(f'{msg_type.__name__} not readable: {exc}',
+                                      throttle_duration_sec=1.0)
+            return
+        handler(msg)
+
+    def _offer(self, slot, ns, values):
+        group = self._sync.add(slot, ns, values)
         if group is not None:
             self._cycle(ns, *group)
 
     def _arm_index(self, names):
         if names != self._js_names:
-            self._js_names = list(names)
+            self._js_names = names
             where = {n: i for i, n in enumerate(names)}
             missing = [n for n in self._arm_joints if n not in where]
             self._js_index = None if missing else [where[n] for n in self._arm_joints]
@@ -238,7 +328,7 @@ class ControllerNode(Node):
         return self._js_index
 
     def _cycle(self, ns, js, odom, wrench):
-        """Run one control cycle on a paired state (stamp ``ns``)."""
+        """Run one control cycle on a paired state (stamp ``ns``; values as _offer says)."""
         if self._cmd_pub.get_subscription_count() == 0:
             # Nobody would get the answer (a simulator in lockstep sends the state
             # again until one arrives): leave this stamp unanswered.
@@ -250,38 +340,36 @@ class ControllerNode(Node):
         config = self._live.take()
         if config is not None:
             self.law.set_config(config)
-        self.state_timeout = self.get_parameter('state_timeout').value
 
-        now = self.get_clock().now().nanoseconds
+        now = self._now_ns()
         reason, kind = self._check(ns, now, js, wrench)
         if reason is None and self._law_ns is not None and ns < self._law_ns:
             if self._last_good_time is not None and now < self._last_good_time:
                 # Stamps and the clock both went back: the simulator was reset.
                 self.get_logger().warning('time went backwards: resetting the law')
+                self._flush_state()             # rows of the old run
                 self.law.reset()
                 self._sync.clear()          # stamps of the old run would linger
             else:
                 reason, kind = (f'out-of-order stamp: {(self._law_ns - ns) * 1e-9:.6f} s '
                                 'older than the last state used', 'out_of_order')
         if reason is None:
-            p = odom.pose.pose.position
-            o = odom.pose.pose.orientation
-            tw = odom.twist.twist
-            idx = self._js_index
-            pos, vel = js.position, js.velocity
-            f = wrench.wrench.force
-            lin, ang = tw.linear, tw.angular
-            arm_pos, arm_vel = [pos[i] for i in idx], [vel[i] for i in idx]
+            pose, twist = odom
+            force = wrench[1]
+            i, j, k = self._js_index
+            pos, vel = js[1], js[2]
+            arm_pos, arm_vel = (pos[i], pos[j], pos[k]), (vel[i], vel[j], vel[k])
             # Every value used, as received: an infinite quaternion entry can still give
-            # a finite yaw, so checking the measurement alone is not enough.
-            used = (p.x, p.y, o.x, o.y, o.z, o.w, lin.x, lin.y, ang.z, f.x, f.y, f.z,
-                    *arm_pos, *arm_vel)
+            # a finite yaw, so checking the measurement alone is not enough. A sum of
+            # finite floats is finite unless it overflows; only then look at each.
+            used = (pose[0], pose[1], pose[3], pose[4], pose[5], pose[6], twist[0],
+                    twist[1], twist[5], force[0], force[1], force[2], *arm_pos, *arm_vel)
             try:
-                if not all(math.isfinite(v) for v in used):
+                if not math.isfinite(sum(used)) and \
+                        not all(math.isfinite(v) for v in used):
                     raise MeasurementError('non-finite value in the state or the wrench')
-                meas = from_sensors(stamp_seconds(ns), (p.x, p.y, p.z, o.x, o.y, o.z, o.w),
-                                    (lin.x, lin.y, lin.z, ang.x, ang.y, ang.z),
-                                    arm_pos, arm_vel, (f.x, f.y, f.z), self.tool_mass)
+                meas = from_sensors(stamp_seconds(ns), pose, twist, arm_pos, arm_vel, force,
+                                    self.tool_mass)
             except (MeasurementError, ArithmeticError) as exc:
                 reason, kind = str(exc), 'non_finite'
         if reason is None:
@@ -299,6 +387,12 @@ class ControllerNode(Node):
         if self._publish_state:
             self._publish_telemetry(meas, tau)
         self._set_status(_OK, 'ok')
+
+    def _now_ns(self):
+        """Return the node clock's time in ns (what get_clock().now() holds, without it)."""
+        clock = self.get_clock().handle
+        with clock:
+            return clock.get_now().nanoseconds
 
     def _run_law(self, meas):
         """
@@ -337,20 +431,21 @@ class ControllerNode(Node):
         if age < -self.state_timeout:
             return (f'stamp {-age:.3f} s in the future of the node clock (state_timeout '
                     f'{self.state_timeout} s)', 'future')
-        if wrench.header.frame_id != self.sensor_frame:
-            return (f'wrench in frame {wrench.header.frame_id!r}, expected '
+        if wrench[0] != self.sensor_frame:
+            return (f'wrench in frame {wrench[0]!r}, expected '
                     f'{self.sensor_frame!r}', 'wrong_frame')
-        idx = self._arm_index(js.name)
+        names, positions, velocities = js
+        idx = self._arm_index(names)
         if self._js_duplicates:
             return (f'joint name(s) repeated in joint_states: {", ".join(self._js_duplicates)}',
                     'duplicate_joint')
         if idx is None:
             return (f'joint(s) missing from joint_states: {", ".join(self._js_missing)}',
                     'missing_joint')
-        n = len(js.name)
-        if len(js.position) != n or len(js.velocity) != n:
-            return (f'joint_states with {n} names, {len(js.position)} positions and '
-                    f'{len(js.velocity)} velocities', 'bad_length')
+        n = len(names)
+        if len(positions) != n or len(velocities) != n:
+            return (f'joint_states with {n} names, {len(positions)} positions and '
+                    f'{len(velocities)} velocities', 'bad_length')
         return None, None
 
     # -- output --------------------------------------------------------------
@@ -360,18 +455,40 @@ class ControllerNode(Node):
         self._cmd_pub.publish(self._cmd)
 
     def _publish_telemetry(self, meas, tau):
-        tel, ref, law = self.law.telemetry, self.reference, self.law
-        q = meas.q
-        self._state.data = [
-            meas.t, q[0], q[1], q[2], q[3], q[4], q[5],
-            tel.e[0], tel.e[1], tel.e[2], tel.e_arm[0], tel.e_arm[1],
-            tel.force, ref.force, tel.force_error,
-            law.alpha_hat, tel.w_hat[0], tel.w_hat[1],
-            tel.c_hat[0], tel.c_hat[1], tel.c_hat[2], tel.c_hat[3], tel.c_hat[4],
-            tel.omega_hat, tel.eta, tel.sigma_norm,
-            1.0 if tel.in_contact else 0.0, 1.0 if tel.saturated else 0.0,
-            tau[0], tau[1], tau[2], tau[3], tau[4]]
-        self._state_pub.publish(self._state)
+        """Add this cycle's row of ~/state; publish when state_batch rows are waiting."""
+        tel, law = self.law.telemetry, self.law
+        q = meas.q.tolist()
+        e, e_arm, w_hat, c_hat = tel.e.tolist(), tel.e_arm.tolist(), tel.w_hat.tolist(), \
+            tel.c_hat.tolist()
+        rows = self._state_rows
+        rows += (meas.t, *q, *e, *e_arm,
+                 tel.force, self.reference.force, tel.force_error,
+                 law.alpha_hat, *w_hat, *c_hat,
+                 tel.omega_hat, tel.eta, tel.sigma_norm,
+                 1.0 if tel.in_contact else 0.0, 1.0 if tel.saturated else 0.0,
+                 *tau)
+        if len(rows) >= self.state_batch * len(STATE_FIELDS):
+            self._flush_state()
+
+    def _flush_state(self):
+        """Publish the rows of ~/state waiting (one message), if any."""
+        rows = self._state_rows
+        if not rows:
+            return
+        self._state_rows = []
+        n_fields = len(STATE_FIELDS)
+        n = len(rows) // n_fields
+        if self.cdr:
+            writer = self._state_cdr.get(n)
+            if writer is None:
+                writer = self._state_cdr[n] = Float64ArrayCdr(state_layout(n))
+            self._state_pub.publish(writer.pack(array('d', rows)))
+            return
+        msg = Float64MultiArray()
+        msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c)
+                          for a, b, c in state_layout(n)]
+        msg.data = array('d', rows)
+        self._state_pub.publish(msg)
 
     def _watchdog(self):
         now = self.get_clock().now().nanoseconds
@@ -414,6 +531,14 @@ class ControllerNode(Node):
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = TimeMsg(sec=now // 1_000_000_000, nanosec=now % 1_000_000_000)
         self._diag_pub.publish(msg)
+
+    def destroy_node(self):
+        """Publish the rows of ~/state still waiting, then destroy the node."""
+        try:
+            self._flush_state()
+        except Exception:        # noqa: B902 - shutting down: the context may be gone
+            pass
+        return super().destroy_node()
 
     @property
     def status(self):

@@ -39,6 +39,7 @@ import math
 import os
 import platform
 import resource
+import struct
 import subprocess
 import sys
 import tempfile
@@ -46,6 +47,7 @@ import time
 
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
+from mobman_control.node_main import stamp_of_cdr
 from mobman_control.params import load_config
 from mobman_sim.scenario import load_scenario
 from mobman_sim.sensors import read_sensors
@@ -245,7 +247,13 @@ def rtf_by_dt(scenario_path, config, duration):
 # -- 3. the loop over DDS ----------------------------------------------------------
 
 class _Observer:
-    """Arrival times of the simulator's odometry and of the controller's commands."""
+    """
+    Arrival times of the simulator's odometry and of the controller's commands.
+
+    Both subscriptions are raw (serialised bytes): the odometry's stamp is read
+    from its CDR header (``mobman_control.node_main``), the command is not
+    read at all, so the observer costs the loop no Python message objects.
+    """
 
     def __init__(self):
         self.state_at = {}      # stamp (ns) -> first arrival of its odometry
@@ -253,15 +261,18 @@ class _Observer:
         self.order = []
         self.current = None
 
-    def on_odom(self, msg):
+    def on_odom(self, data):
         now = time.perf_counter()
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        try:
+            stamp = stamp_of_cdr(data)
+        except (ValueError, struct.error):
+            return
         if stamp not in self.state_at:
             self.state_at[stamp] = now
             self.order.append(stamp)
             self.current = stamp
 
-    def on_command(self, msg):
+    def on_command(self, data):
         now = time.perf_counter()
         if self.current is not None and self.current not in self.command_at:
             self.command_at[self.current] = now
@@ -273,7 +284,7 @@ def dds_loop(scenario_path, controller_yaml, steps, warmup, timeout):
 
     Returns (figures, None) or (None, reason). The observing process holds
     the demo's recorder (``/controller/state``, ``/sim/ground_truth``) and
-    subscribes best effort (it never holds the loop back) to ``/sim/odom``
+    subscribes best effort and raw (it never holds the loop back) to ``/sim/odom``
     and ``/sim/effort_commands``; a cycle is the time from a state's odometry to
     the command that answers it, both as they arrive at the observer. The
     period is the time between two states (a whole lockstep step).
@@ -304,9 +315,9 @@ def dds_loop(scenario_path, controller_yaml, steps, warmup, timeout):
         node = Node('bench_observer', context=context)
         demo.TopicRecorder().attach(node)      # the demo's recorder: the sim waits for it
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
-        node.create_subscription(Odometry, '/sim/odom', obs.on_odom, qos)
+        node.create_subscription(Odometry, '/sim/odom', obs.on_odom, qos, raw=True)
         cmd_sub = node.create_subscription(Float64MultiArray, '/sim/effort_commands',
-                                           obs.on_command, qos)
+                                           obs.on_command, qos, raw=True)
         executor = Executor(context=context)
         executor.add_node(node)
         procs['controller'] = subprocess.Popen(

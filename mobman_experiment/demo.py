@@ -21,6 +21,11 @@ so the run is deterministic), records the controller's ``~/state`` and the
 simulator's ``~/ground_truth`` from the topics, stops both when the
 scenario's duration is reached and writes what ``mobman-experiment``
 writes: metrics.json, timeseries.csv and the three figures.
+
+Every control step is recorded, as the in-process runner records it, but
+the nodes send the rows in batches (``state_batch``, ``ground_truth_batch``:
+:data:`BATCH` steps per message) and ``/clock`` every :data:`CLOCK_PERIOD`
+s of sim time, so the loop carries fewer messages per step.
 """
 
 import argparse
@@ -44,22 +49,43 @@ from .runner import desired_q
 
 SIM_TOPICS = ('joint_states', 'odom', 'wrench')
 
+#: Steps per ~/state and ~/ground_truth message in the demo (every step is recorded).
+BATCH = 50
+#: Sim seconds between /clock messages in the demo (the controller's state_timeout is 0.1).
+CLOCK_PERIOD = 0.01
 
-def controller_command(scenario, controller_yaml, sim='/sim'):
+
+def controller_command(scenario, controller_yaml, sim='/sim', state_batch=BATCH):
     """Return the argv of the controller process, wired to the simulator ``sim``."""
     argv = [sys.executable, '-m', 'mobman_control.controller_node', '--ros-args',
             '--params-file', controller_yaml, '-p', f'scenario:={scenario}',
-            '-p', 'use_sim_time:=true']
+            '-p', 'use_sim_time:=true', '-p', f'state_batch:={int(state_batch)}']
     for topic in SIM_TOPICS:
         argv += ['-r', f'{topic}:={sim}/{topic}']
     return argv + ['-r', f'~/effort_commands:={sim}/effort_commands']
 
 
-def sim_command(scenario, ground_truth=True):
+def sim_command(scenario, ground_truth=True, truth_batch=BATCH, clock_period=CLOCK_PERIOD):
     """Return the argv of the simulator process (lockstep)."""
     return [sys.executable, '-m', 'mobman_sim.sim_node', '--ros-args',
             '-p', f'scenario:={scenario}', '-p', 'mode:=lockstep',
-            '-p', f'publish_ground_truth:={"true" if ground_truth else "false"}']
+            '-p', f'publish_ground_truth:={"true" if ground_truth else "false"}',
+            '-p', f'ground_truth_batch:={int(truth_batch)}',
+            '-p', f'clock_period:={float(clock_period)!r}']
+
+
+def rows_of(msg):
+    """
+    Return the rows of a ~/state or ~/ground_truth message (one, or one per batched step).
+
+    A batch has the layout [steps, fields]: its last dim's size is the row length.
+    """
+    data = msg.data
+    dims = msg.layout.dim
+    if len(dims) < 2:
+        return [data]
+    n = dims[-1].size
+    return [data[i:i + n] for i in range(0, len(data), n)]
 
 
 def child_env(domain_id=None):
@@ -85,6 +111,7 @@ class TopicRecorder:
         self.state = {}
         self.truth = {}
         self.first_wall = None
+        self.first_rows = 0             # rows of the first ~/state message
         self.last_wall = None
         self.node = None
 
@@ -103,14 +130,17 @@ class TopicRecorder:
 
     def _on_state(self, msg):
         now = time.perf_counter()
+        rows = rows_of(msg)
         if self.first_wall is None:
             self.first_wall = now
+            self.first_rows = len(rows)
         self.last_wall = now
-        data = msg.data
-        self.state[round(data[0] * 1e9)] = data
+        for data in rows:
+            self.state[round(data[0] * 1e9)] = data
 
     def _on_truth(self, msg):
-        self.truth[round(msg.data[0] * 1e9)] = msg.data
+        for data in rows_of(msg):
+            self.truth[round(data[0] * 1e9)] = data
 
     def steps_recorded(self):
         """Return how many control steps have been recorded."""
@@ -124,10 +154,10 @@ class TopicRecorder:
         return [(k, self.state[k], self.truth.get(k)) for k in keys]
 
     def rate(self):
-        """Return the recorded control steps per wall second."""
+        """Return the control steps recorded after the first message per wall second."""
         if self.first_wall is None or self.last_wall == self.first_wall:
             return 0.0
-        return (len(self.state) - 1) / (self.last_wall - self.first_wall)
+        return (len(self.state) - self.first_rows) / (self.last_wall - self.first_wall)
 
 
 def fill_recorder(rows, reference, dt, contact_threshold):

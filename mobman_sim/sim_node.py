@@ -45,9 +45,17 @@ only ``/clock`` (and the ground truth); lockstep then steps at once with the
 held command (``faulted_steps``). A delayed state carries its own, older
 stamp; the command that answers it is the answer of the step in which it
 was published, as in the in-process runner.
+
+The state messages go out as serialised CDR written in place
+(``mobman_control.node_main``) and the command is read from its CDR, when
+:func:`cdr_supported` says the middleware's serialisation is that codec's;
+otherwise as message objects. ``clock_period`` thins out ``/clock`` and
+``ground_truth_batch`` sends several steps of ground truth per message.
 """
 
+from array import array
 import math
+import struct
 import time
 
 from builtin_interfaces.msg import Time
@@ -55,7 +63,14 @@ from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
+from mobman_control.node_main import cdr_supported
+from mobman_control.node_main import CdrError
+from mobman_control.node_main import decode_float64_array
+from mobman_control.node_main import Float64ArrayCdr
+from mobman_control.node_main import JointStateCdr
+from mobman_control.node_main import OdometryCdr
 from mobman_control.node_main import run_node
+from mobman_control.node_main import WrenchStampedCdr
 from mobman_control.ros_params import package_file
 from mobman_experiment.faults import FaultError
 from mobman_experiment.faults import FaultInjector
@@ -66,6 +81,7 @@ from mobman_sim.world import EFFORT_JOINTS
 from mobman_sim.world import World
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange
+from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock
@@ -73,6 +89,7 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -82,8 +99,23 @@ import yaml
 
 MODES = ('lockstep', 'realtime')
 
-# Layout of ~/ground_truth (Float64MultiArray, also in its dim[0].label).
+# Layout of ~/ground_truth (Float64MultiArray, also in the label of its last dim).
 TRUTH_FIELDS = ('t', 'normal_force', 'in_contact', 'tilt', 'alpha')
+
+#: Largest ground_truth_batch (steps of ~/ground_truth per message).
+TRUTH_BATCH_MAX = 1000
+
+
+def truth_layout(rows):
+    """
+    Return the layout (label, size, stride) of a ~/ground_truth message of ``rows`` steps.
+
+    One row: [TRUTH_FIELDS] (dim[0].label names the fields); more:
+    [steps, TRUTH_FIELDS] (dim[1].label names them), row-major.
+    """
+    n = len(TRUTH_FIELDS)
+    fields = (','.join(TRUTH_FIELDS), n, n)
+    return (fields,) if rows == 1 else (('steps', rows, rows * n), fields)
 
 
 def seconds_to_stamp(t, stamp):
@@ -170,16 +202,20 @@ class SimNode(Node):
         self.joints = joints
         self.faults = parse_faults(get('faults').value)
         self._inject = None if self.faults is None else FaultInjector(self.faults)
-        # command index i drives world effort _perm[i]
-        self._perm = [EFFORT_JOINTS.index(n) for n in joints]
+        # world effort j is command value _from_command[j]
+        self._from_command = [joints.index(n) for n in EFFORT_JOINTS]
         self.scenario_path = get('scenario').value
         self.scenario = load_scenario(self.scenario_path)
         self.world = World(self.scenario)
         self.dt = self.world.dt
         self.command_timeout = get('command_timeout').value
         self.lockstep_timeout = get('lockstep_timeout').value
+        self._clock_period_ns = round(get('clock_period').value * 1e9)
+        self.truth_batch = get('ground_truth_batch').value
         self.add_on_set_parameters_callback(self._on_set)
 
+        # Serialised CDR in and out (no message objects) if the middleware's is ours.
+        self.cdr = cdr_supported()
         qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', qos)
         self._js_pub = self.create_publisher(JointState, '~/joint_states', qos)
@@ -187,17 +223,20 @@ class SimNode(Node):
         self._wrench_pub = self.create_publisher(WrenchStamped, '~/wrench', qos)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._truth_pub = None
+        self._truth_rows = []             # ground truth not yet published, flat
+        self._truth_cdr = {}              # rows -> Float64ArrayCdr of that layout
         if get('publish_ground_truth').value:
             self._truth_pub = self.create_publisher(Float64MultiArray, '~/ground_truth', 1000)
-            self._truth = Float64MultiArray()
-            n = len(TRUTH_FIELDS)
-            self._truth.layout.dim = [MultiArrayDimension(label=','.join(TRUTH_FIELDS),
-                                                          size=n, stride=n)]
-        self.create_subscription(Float64MultiArray, '~/effort_commands', self._on_command,
-                                 qos)
+        if self.cdr:
+            self.create_subscription(Float64MultiArray, '~/effort_commands',
+                                     self._on_command_cdr, qos, raw=True)
+        else:
+            self.create_subscription(Float64MultiArray, '~/effort_commands',
+                                     self._on_command, qos)
         self.create_service(Trigger, '~/reset', self._on_reset)
 
-        self._clock_msg = ClockMsg()
+        self._clock_msg = ClockMsg()      # the sim time of the state being published
+        self._clock_sent_ns = None        # the last /clock published
         self._js = JointState()
         self._js_names = None
         self._odom = Odometry()
@@ -205,6 +244,10 @@ class SimNode(Node):
         self._odom.child_frame_id = get('base_frame').value
         self._wrench = WrenchStamped()
         self._wrench.header.frame_id = get('sensor_frame').value
+        self._js_cdr = None               # JointStateCdr of self._js_names
+        self._odom_cdr = OdometryCdr(self._odom.header.frame_id, self._odom.child_frame_id)
+        self._wrench_cdr = WrenchStampedCdr(self._wrench.header.frame_id)
+        self._state_cdr = None            # (joint states, odom, wrench) serialised
 
         self.counters = {'steps': 0, 'commands': 0, 'refused_non_finite': 0,
                          'refused_length': 0, 'lockstep_timeouts': 0,
@@ -257,6 +300,17 @@ class SimNode(Node):
         self.declare_parameter('publish_ground_truth', False, ParameterDescriptor(
             description='publish ~/ground_truth (what only the simulator knows) each step; '
                         'lockstep then also waits for its subscriber', **ro))
+        self.declare_parameter('clock_period', 0.0, ParameterDescriptor(
+            description='publish /clock when sim time has advanced at least this much (s) '
+                        'since the last one, and whenever it goes back; 0 publishes every '
+                        "step. Keep it well under the controller's state_timeout",
+            floating_point_range=_range(0.0, 1.0), **ro))
+        self.declare_parameter('ground_truth_batch', 1, ParameterDescriptor(
+            description='steps of ~/ground_truth per message: 1 sends each step (layout '
+                        '[fields]); n > 1 sends n steps at once (layout [steps, fields]), '
+                        'none left out',
+            integer_range=[IntegerRange(from_value=1, to_value=TRUTH_BATCH_MAX, step=1)],
+            **ro))
         self.declare_parameter('faults', '', ParameterDescriptor(
             description='fault injection: a YAML mapping of mobman_experiment.faults.Faults '
                         "keys, e.g. '{force_noise_std: 0.5, state_loss: 0.2}'; '' none", **ro))
@@ -283,12 +337,11 @@ class SimNode(Node):
                          f'({", ".join(self.joints)})')
             return None
         values = [float(v) for v in data]
-        if not all(math.isfinite(v) for v in values):
+        # A sum of finite floats is finite unless it overflows: only then look at each.
+        if not math.isfinite(sum(values)) and not all(math.isfinite(v) for v in values):
             self._refuse('refused_non_finite', f'non-finite value in {values}')
             return None
-        out = [0.0] * 5
-        for i, v in zip(self._perm, values):
-            out[i] = v
+        out = [values[k] for k in self._from_command]
         if any(abs(v) > lim for v, lim in zip(out, self._limits)):
             self.counters['commands_clipped'] += 1      # World.apply_efforts clips them
         return out
@@ -303,8 +356,23 @@ class SimNode(Node):
                 f'{self.counters["refused_non_finite"]}, length '
                 f'{self.counters["refused_length"]})')
 
+    def _on_command_cdr(self, data):
+        try:
+            values = decode_float64_array(data)
+        except (CdrError, struct.error):
+            try:
+                values = deserialize_message(data, Float64MultiArray).data
+            except Exception as exc:     # noqa: B902 - whatever rclpy raises: drop it
+                self.get_logger().warning(f'effort command not readable: {exc}',
+                                          throttle_duration_sec=1.0)
+                return
+        self._on_command_values(values)
+
     def _on_command(self, msg):
-        tau = self._parse(msg.data)
+        self._on_command_values(msg.data)
+
+    def _on_command_values(self, data):
+        tau = self._parse(data)
         if tau is not None:
             self.counters['commands'] += 1
             self._held = tau
@@ -342,7 +410,7 @@ class SimNode(Node):
         self._fresh = False
 
     def _lockstep_watch(self):
-        now = self._wall.now().nanoseconds * 1e-9
+        now = time.monotonic()
         if not self._started:
             if self._connected():
                 self._started = True
@@ -426,7 +494,7 @@ class SimNode(Node):
             if not running:
                 return
             self.counters['faulted_steps'] += 1
-            self._clock_pub.publish(self._clock_msg)
+            self._send_clock()
             self._send_truth()
             if self.mode == 'realtime':
                 return
@@ -434,16 +502,26 @@ class SimNode(Node):
             self._step_once()
 
     def _fill(self, r, stamp):
+        """Make the state messages of readings ``r`` (serialised, or message objects)."""
+        if r.joint_names != self._js_names:
+            self._js_names = r.joint_names
+            self._js.name = list(r.joint_names)
+            self._js_cdr = JointStateCdr(r.joint_names) if self.cdr else None
+        if self.cdr:
+            sec, nanosec = stamp.sec, stamp.nanosec
+            self._state_cdr = (
+                self._js_cdr.pack(sec, nanosec, r.joint_positions, r.joint_velocities,
+                                  r.joint_efforts),
+                self._odom_cdr.pack(sec, nanosec, r.base_pose, r.base_twist),
+                self._wrench_cdr.pack(sec, nanosec, r.wrench_force, r.wrench_torque))
+            return
         js, odom, wrench = self._js, self._odom, self._wrench
         js.header.stamp = stamp
         odom.header.stamp = stamp
         wrench.header.stamp = stamp
-        if r.joint_names != self._js_names:
-            self._js_names = r.joint_names
-            js.name = list(r.joint_names)
-        js.position = list(r.joint_positions)
-        js.velocity = list(r.joint_velocities)
-        js.effort = list(r.joint_efforts)
+        js.position = array('d', r.joint_positions)
+        js.velocity = array('d', r.joint_velocities)
+        js.effort = array('d', r.joint_efforts)
         pose = odom.pose.pose
         (pose.position.x, pose.position.y, pose.position.z, pose.orientation.x,
          pose.orientation.y, pose.orientation.z, pose.orientation.w) = r.base_pose
@@ -455,25 +533,60 @@ class SimNode(Node):
         w.torque.x, w.torque.y, w.torque.z = r.wrench_torque
 
     def _send(self):
-        now = self._wall.now().nanoseconds * 1e-9
+        now = time.monotonic()
         if not self._waiting:
             self._published_at = now
         self._republished_at = now
-        self._clock_pub.publish(self._clock_msg)
-        self._js_pub.publish(self._js)
-        self._odom_pub.publish(self._odom)
-        self._wrench_pub.publish(self._wrench)
+        self._send_clock()
+        if self.cdr:
+            js, odom, wrench = self._state_cdr
+        else:
+            js, odom, wrench = self._js, self._odom, self._wrench
+        self._js_pub.publish(js)
+        self._odom_pub.publish(odom)
+        self._wrench_pub.publish(wrench)
         self._send_truth()
 
+    def _send_clock(self):
+        """Publish /clock if clock_period has passed since the last one (or time went back)."""
+        t = self._clock_msg.clock
+        ns = t.sec * 1_000_000_000 + t.nanosec
+        last = self._clock_sent_ns
+        if last is None or ns < last or ns - last >= self._clock_period_ns:
+            self._clock_sent_ns = ns
+            self._clock_pub.publish(self._clock_msg)
+
     def _send_truth(self):
+        """Add this step's ground truth; publish when ground_truth_batch steps are waiting."""
         if self._truth_pub is not None and not self._truth_sent:
             self._truth_sent = True
             normal_force, tilt = self.world.contact_truth()
             t = self._clock_msg.clock
-            self._truth.data = [t.sec + t.nanosec * 1e-9, float(normal_force),
-                                1.0 if normal_force > 0.0 else 0.0, float(tilt),
-                                float(self.scenario.surface.alpha)]
-            self._truth_pub.publish(self._truth)
+            rows = self._truth_rows
+            rows += (t.sec + t.nanosec * 1e-9, float(normal_force),
+                     1.0 if normal_force > 0.0 else 0.0, float(tilt),
+                     float(self.scenario.surface.alpha))
+            if len(rows) >= self.truth_batch * len(TRUTH_FIELDS):
+                self._flush_truth()
+
+    def _flush_truth(self):
+        """Publish the ground truth waiting (one message), if any."""
+        rows = self._truth_rows
+        if not rows or self._truth_pub is None:
+            return
+        self._truth_rows = []
+        n = len(rows) // len(TRUTH_FIELDS)
+        if self.cdr:
+            writer = self._truth_cdr.get(n)
+            if writer is None:
+                writer = self._truth_cdr[n] = Float64ArrayCdr(truth_layout(n))
+            self._truth_pub.publish(writer.pack(array('d', rows)))
+            return
+        msg = Float64MultiArray()
+        msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c)
+                          for a, b, c in truth_layout(n)]
+        msg.data = array('d', rows)
+        self._truth_pub.publish(msg)
 
     def _publish_diagnostics(self):
         c = self.counters
@@ -491,6 +604,7 @@ class SimNode(Node):
         self._diag_pub.publish(msg)
 
     def _on_reset(self, request, response):
+        self._flush_truth()               # the steps of the run that ends here
         self.world.reset()
         self._reset_command()
         if self._inject is not None:
@@ -505,7 +619,11 @@ class SimNode(Node):
         return response
 
     def destroy_node(self):
-        """Close the World, then destroy the node."""
+        """Publish the ground truth still waiting, close the World, destroy the node."""
+        try:
+            self._flush_truth()
+        except Exception:        # noqa: B902 - shutting down: the context may be gone
+            pass
         self.world.close()
         return super().destroy_node()
 
