@@ -18,19 +18,31 @@ The simulator and controller nodes: topics, watchdogs, bad input, remapping.
 Each test builds its own small graph in one process (nodes in one
 executor) on a domain of this module; one test runs the simulator as a
 separate process. No test waits longer than it needs to, and every wait
-has a timeout.
+has a timeout. The CDR codec of the hot path is checked against rclpy's
+serialisation (hypothesis), and so are the batched ~/state and
+~/ground_truth, the thinned /clock and the message-object fallback.
 """
 
+from array import array
 import math
+import struct
 import subprocess
 import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
+from hypothesis import given
+from hypothesis import settings
+from hypothesis import strategies as st
+from mobman_control import controller_node as controller_module
+from mobman_control import node_main
 from mobman_control.controller_node import ControllerNode
 from mobman_control.controller_node import StampSynchronizer
 from mobman_control.controller_node import STATE_FIELDS
+from mobman_control.ros_params import package_file
+from mobman_experiment.demo import rows_of
+from mobman_sim import sim_node as sim_module
 from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import paper_scenario_path
 from mobman_sim.sensors import read_sensors
@@ -40,6 +52,8 @@ from nav_msgs.msg import Odometry
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
+from rclpy.serialization import serialize_message
 from ros_fixtures import call
 from ros_fixtures import domain_id
 from ros_fixtures import executor_with
@@ -48,8 +62,10 @@ from ros_fixtures import ros_env
 from ros_fixtures import set_parameters
 from ros_fixtures import spin_for
 from ros_fixtures import spin_until
+from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import MultiArrayDimension
 from std_srvs.srv import Trigger
 
 pytestmark = pytest.mark.ros
@@ -86,10 +102,16 @@ class Probe(Node):
                 self.diagnostics.append((s.level, s.message,
                                          {kv.key: kv.value for kv in s.values}))
 
-    def publish_state(self, r, stamp=None, frame='tip_ft_sensor', names=None,
-                      positions=None, order=(0, 1, 2, 3, 4)):
+    def publish_state(self, r, stamp=None, **kwargs):
         """Publish one (joint_states, odom, wrench) set from SensorReadings ``r``."""
-        stamp = stamp or self.get_clock().now().to_msg()
+        js, odom, wrench = self.messages(r, stamp or self.get_clock().now().to_msg(), **kwargs)
+        self.js_pub.publish(js)
+        self.odom_pub.publish(odom)
+        self.wrench_pub.publish(wrench)
+
+    def messages(self, r, stamp, frame='tip_ft_sensor', names=None, positions=None,
+                 order=(0, 1, 2, 3, 4)):
+        """Return one (joint_states, odom, wrench) set from SensorReadings ``r``."""
         names = names or r.joint_names
         positions = positions or r.joint_positions
         js = JointState(name=[names[i] for i in order],
@@ -108,9 +130,7 @@ class Probe(Node):
         wrench.header.frame_id = frame
         f = wrench.wrench.force
         f.x, f.y, f.z = r.wrench_force
-        self.js_pub.publish(js)
-        self.odom_pub.publish(odom)
-        self.wrench_pub.publish(wrench)
+        return js, odom, wrench
 
 
 def connected(*pairs):
@@ -372,3 +392,275 @@ def test_controller_with_the_sim_in_realtime_mode():
             assert controller.status[0] == DiagnosticStatus.OK, controller.status
             assert sim.counters['commands'] > 50
             assert sim.world.ground_truth().in_contact
+
+
+# -- the CDR codec of the hot path (mobman_control.node_main) -----------------------------
+def bits(values):
+    """Return the IEEE bits of floats: NaN, -0.0 and all compare exactly."""
+    return struct.pack(f'<{len(values)}d', *values)
+
+
+doubles_st = st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=7)
+text_st = st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\x00'),
+                  max_size=12)
+stamp_st = st.tuples(st.integers(-2 ** 31, 2 ** 31 - 1), st.integers(0, 2 ** 32 - 1))
+
+
+def test_the_codec_agrees_with_rclpy_here():
+    """The start-up check passes with this middleware: both nodes use the codec."""
+    assert node_main.cdr_supported()
+
+
+@settings(max_examples=150, deadline=None)
+@given(names=st.lists(text_st, max_size=6), frame=text_st, stamp=stamp_st,
+       pos=doubles_st, vel=doubles_st, eff=doubles_st)
+def test_joint_state_cdr_is_rclpys(names, frame, stamp, pos, vel, eff):
+    """Decoding rclpy's bytes gives the message's values; rclpy reads the encoder's bytes."""
+    msg = JointState(name=names, position=pos, velocity=vel, effort=eff)
+    msg.header.frame_id = frame
+    msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
+    ns, got_names, got_pos, got_vel = node_main.decode_joint_state(serialize_message(msg))
+    assert ns == stamp[0] * 1_000_000_000 + stamp[1]
+    assert got_names == tuple(names) and bits(got_pos) == bits(pos)
+    assert bits(got_vel) == bits(vel)
+    n = len(names)
+    pos, vel, eff = (pos + [0.0] * n)[:n], (vel + [1.0] * n)[:n], (eff + [2.0] * n)[:n]
+    back = deserialize_message(node_main.JointStateCdr(names, frame).pack(
+        *stamp, pos, vel, eff), JointState)
+    assert (back.header.stamp.sec, back.header.stamp.nanosec) == stamp
+    assert back.header.frame_id == frame and list(back.name) == names
+    assert bits(back.position) == bits(pos) and bits(back.velocity) == bits(vel)
+    assert bits(back.effort) == bits(eff)
+
+
+@settings(max_examples=100, deadline=None)
+@given(frames=st.tuples(text_st, text_st), stamp=stamp_st,
+       values=st.lists(st.floats(allow_nan=True), min_size=13, max_size=13),
+       cov=st.floats(allow_nan=True))
+def test_odometry_and_wrench_cdr_are_rclpys(frames, stamp, values, cov):
+    """Pose, twist, force and torque read back bit for bit, whatever the frames and stamp."""
+    pose, twist = tuple(values[:7]), tuple(values[7:])
+    odom = Odometry()
+    odom.header.frame_id, odom.child_frame_id = frames
+    odom.header.stamp.sec, odom.header.stamp.nanosec = stamp
+    p, o, t = odom.pose.pose.position, odom.pose.pose.orientation, odom.twist.twist
+    p.x, p.y, p.z, o.x, o.y, o.z, o.w = pose
+    t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z = twist
+    odom.pose.covariance[:] = cov
+    odom.twist.covariance[5] = cov
+    ns, got_pose, got_twist = node_main.decode_odometry(serialize_message(odom))
+    assert ns == stamp[0] * 1_000_000_000 + stamp[1]
+    assert bits(got_pose) == bits(pose) and bits(got_twist) == bits(twist)
+    back = deserialize_message(node_main.OdometryCdr(*frames).pack(*stamp, pose, twist),
+                               Odometry)
+    assert (back.header.frame_id, back.child_frame_id) == frames
+    assert back.header.stamp.sec == stamp[0] and back.header.stamp.nanosec == stamp[1]
+    p, o, t = back.pose.pose.position, back.pose.pose.orientation, back.twist.twist
+    assert bits((p.x, p.y, p.z, o.x, o.y, o.z, o.w)) == bits(pose)
+    assert bits((t.linear.x, t.linear.y, t.linear.z,
+                 t.angular.x, t.angular.y, t.angular.z)) == bits(twist)
+
+    force, torque = pose[:3], twist[3:]
+    w = WrenchStamped()
+    w.header.frame_id = frames[0]
+    w.header.stamp.sec, w.header.stamp.nanosec = stamp
+    (w.wrench.force.x, w.wrench.force.y, w.wrench.force.z, w.wrench.torque.x,
+     w.wrench.torque.y, w.wrench.torque.z) = force + torque
+    ns, frame, got_f, got_m = node_main.decode_wrench_stamped(serialize_message(w))
+    assert frame == frames[0] and bits(got_f + got_m) == bits(force + torque)
+    back = deserialize_message(node_main.WrenchStampedCdr(frames[0]).pack(
+        *stamp, force, torque), WrenchStamped)
+    f, m = back.wrench.force, back.wrench.torque
+    assert back.header.frame_id == frames[0]
+    assert bits((f.x, f.y, f.z, m.x, m.y, m.z)) == bits(force + torque)
+
+
+@settings(max_examples=100, deadline=None)
+@given(dims=st.lists(st.tuples(text_st, st.integers(0, 2 ** 32 - 1),
+                               st.integers(0, 2 ** 32 - 1)), max_size=3),
+       data=st.lists(st.floats(allow_nan=True), max_size=40), as_array=st.booleans())
+def test_float64_array_cdr_is_rclpys(dims, data, as_array):
+    """Any layout and length: data read back bit for bit, the layout kept."""
+    msg = Float64MultiArray(data=data)
+    msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c) for a, b, c in dims]
+    msg.layout.data_offset = 3
+    assert bits(node_main.decode_float64_array(serialize_message(msg))) == bits(data)
+    values = array('d', data) if as_array else data
+    back = deserialize_message(node_main.Float64ArrayCdr(dims).pack(values),
+                               Float64MultiArray)
+    assert bits(back.data) == bits(data)
+    assert [(d.label, d.size, d.stride) for d in back.layout.dim] == dims
+
+
+def test_the_decoders_refuse_what_is_not_their_cdr():
+    """Another encapsulation, or a message cut short: CdrError or struct.error, no values."""
+    js = serialize_message(JointState(name=['a', 'b'], position=[1.0, 2.0],
+                                      velocity=[3.0, 4.0]))
+    odom = serialize_message(Odometry())
+    wrench = serialize_message(WrenchStamped())
+    cmd = serialize_message(Float64MultiArray(data=[1.0] * 5))
+    decoders = ((node_main.decode_joint_state, js), (node_main.decode_odometry, odom),
+                (node_main.decode_wrench_stamped, wrench),
+                (node_main.decode_float64_array, cmd))
+    for decode, data in decoders:
+        with pytest.raises(node_main.CdrError):
+            decode(b'\x00\x00' + data[2:])             # big-endian CDR: rclpy reads it
+        for cut in (8, len(data) // 2, len(data) - 12):
+            with pytest.raises((node_main.CdrError, struct.error)):
+                decode(data[:cut])
+
+
+def test_a_big_endian_state_still_reaches_the_controller(controller_graph, readings):
+    """Bytes the decoders refuse go to rclpy's deserialiser: same cycle, same efforts."""
+    executor, controller, probe = controller_graph
+    assert controller.cdr
+    stamp = controller.get_clock().now().to_msg()
+    tau = send_and_wait(executor, probe, readings, stamp=stamp)
+    controller.law.reset()
+    controller._last_ns = None
+    n = len(probe.commands)
+    js, odom, wrench = probe.messages(readings, stamp)
+    seen = []
+    original = node_main.decode_odometry
+
+    def refuse(data):
+        seen.append(data)
+        raise node_main.CdrError('as if big-endian')
+
+    controller_module.decode_odometry = refuse
+    try:
+        controller._on_joint_states_cdr(serialize_message(js))
+        controller._on_odom_cdr(serialize_message(odom))
+        controller._on_wrench_cdr(serialize_message(wrench))
+    finally:
+        controller_module.decode_odometry = original
+    assert seen and spin_until(executor, lambda: len(probe.commands) > n, 2.0)
+    assert probe.commands[n] == tau
+
+
+# -- fewer messages per step: batches and /clock ------------------------------------------
+def test_state_batch_sends_every_cycle_in_batches(readings):
+    """state_batch 3: one ~/state message per 3 cycles, layout [cycles, fields], no row lost."""
+    with ros_context(domain_id(16)) as context:
+        args = ['--ros-args', '-r', 'joint_states:=/probe/joint_states',
+                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench']
+        controller = ControllerNode(context=context, cli_args=args, parameter_overrides=[
+            Parameter('state_batch', value=3)])
+        probe = Probe(context)
+        states = []
+        probe.create_subscription(Float64MultiArray, '/controller/state', states.append, 10)
+        with executor_with(context, controller, probe) as executor:
+            assert spin_until(executor, connected(probe.js_pub, probe.odom_pub,
+                                                  probe.wrench_pub, controller._state_pub))
+            assert spin_until(executor, lambda: controller._cmd_pub.get_subscription_count())
+            stamps = []
+            for _ in range(7):
+                stamp = probe.get_clock().now().to_msg()
+                stamps.append(stamp.sec * 1_000_000_000 + stamp.nanosec)
+                send_and_wait(executor, probe, readings, stamp=stamp)
+            assert spin_until(executor, lambda: len(states) >= 2, 2.0)
+            spin_for(executor, 0.1)
+    assert controller.cycles == 7 and len(states) == 2      # the 7th row waits
+    n = len(STATE_FIELDS)
+    for msg in states:
+        dims = [(d.label, d.size, d.stride) for d in msg.layout.dim]
+        assert dims == [('cycles', 3, 3 * n), (','.join(STATE_FIELDS), n, n)]
+    rows = [row for msg in states for row in rows_of(msg)]
+    assert [r[0] for r in rows] == [ns / 1e9 for ns in stamps[:6]]     # t of each cycle
+    assert all(len(r) == n for r in rows)
+
+
+def test_lockstep_with_a_thin_clock_and_batched_truth_loses_no_step():
+    """clock_period 5 ms, ground_truth_batch 7: every step's truth, /clock 5 ms apart."""
+    with ros_context(domain_id(17)) as context:
+        sim = SimNode(context=context, parameter_overrides=[
+            Parameter('publish_ground_truth', value=True),
+            Parameter('ground_truth_batch', value=7), Parameter('clock_period', value=0.005)])
+        controller = ControllerNode(context=context, cli_args=SIM_REMAPS, parameter_overrides=[
+            Parameter('use_sim_time', value=True)])
+        rec = Node('truth_recorder', context=context)
+        truth, clock = [], []
+        rec.create_subscription(Float64MultiArray, '/sim/ground_truth', truth.append, 1000)
+        rec.create_subscription(ClockMsg, '/clock', lambda m: clock.append(
+            m.clock.sec * 1_000_000_000 + m.clock.nanosec), 1000)
+        with executor_with(context, sim, controller, rec) as executor:
+            assert spin_until(executor, lambda: sim.world.t >= 0.1 - 1e-9, 20.0)
+            spin_for(executor, 0.05)
+            steps = sim.counters['steps']
+            assert sim.counters['lockstep_timeouts'] == 0
+            assert controller.status == (DiagnosticStatus.OK, 'ok')
+            assert sum(controller.refused.values()) == 0
+    rows = [row for msg in truth for row in rows_of(msg)]
+    assert all(len(msg.data) == 7 * 5 for msg in truth)
+    dt_ns = round(sim.dt * 1e9)
+    assert [round(r[0] * 1e9) for r in rows] == [k * dt_ns for k in range(len(rows))]
+    assert len(rows) > steps - 7
+    assert clock and clock[0] == 0
+    assert all(b - a == 5 * dt_ns for a, b in zip(clock, clock[1:])), clock[:10]
+
+
+def states_of_a_lockstep_run(domain, steps, cdr):
+    """Return the ~/state rows of ``steps`` lockstep steps with the codec on or off."""
+    with ros_context(domain) as context, pytest.MonkeyPatch.context() as mp:
+        if not cdr:
+            mp.setattr(controller_module, 'cdr_supported', lambda: False)
+            mp.setattr(sim_module, 'cdr_supported', lambda: False)
+        sim = SimNode(context=context)
+        controller = ControllerNode(context=context, cli_args=SIM_REMAPS, parameter_overrides=[
+            Parameter('use_sim_time', value=True), Parameter('state_batch', value=10)])
+        assert sim.cdr == controller.cdr == cdr
+        rec = Node('state_recorder', context=context)
+        states = []
+        rec.create_subscription(Float64MultiArray, '/controller/state', states.append, 1000)
+        with executor_with(context, sim, controller, rec) as executor:
+            assert spin_until(executor, lambda: sum(len(rows_of(m)) for m in states) >= steps,
+                              30.0)
+    return [list(row) for msg in states for row in rows_of(msg)][:steps]
+
+
+def test_the_message_object_path_gives_the_same_run():
+    """With the codec off (another middleware), the lockstep run is the same, bit for bit."""
+    with_cdr = states_of_a_lockstep_run(domain_id(18), 100, cdr=True)
+    without = states_of_a_lockstep_run(domain_id(18), 100, cdr=False)
+    assert len(with_cdr) == len(without) == 100
+    assert bits([v for row in with_cdr for v in row]) == bits([v for r in without for v in r])
+
+
+# -- the parameters the nodes add: descriptors, docs and YAML -----------------------------
+NODE_PARAMETERS = {
+    'controller': ('scenario', 'joints', 'sensor_frame', 'state_timeout', 'publish_state',
+                   'state_batch'),
+    'sim': ('scenario', 'mode', 'command_timeout', 'lockstep_timeout', 'joints',
+            'odom_frame', 'base_frame', 'sensor_frame', 'publish_ground_truth',
+            'clock_period', 'ground_truth_batch', 'faults'),
+}
+
+
+def test_node_parameters_are_described_ranged_and_documented(tmp_path):
+    """Each has a description, numbers a range, a row in docs/ros.md; YAML sets them."""
+    docs = open(package_file('docs', 'ros.md'), encoding='utf-8').read()
+    params = tmp_path / 'params.yaml'
+    params.write_text('controller:\n  ros__parameters:\n    state_batch: 25\n'
+                      'sim:\n  ros__parameters:\n    clock_period: 0.02\n'
+                      '    ground_truth_batch: 4\n')
+    with ros_context(domain_id(19)) as context:
+        args = ['--ros-args', '--params-file', str(params)]
+        nodes = {'controller': ControllerNode(context=context, cli_args=args),
+                 'sim': SimNode(context=context, cli_args=args)}
+        try:
+            for name, node in nodes.items():
+                for p in NODE_PARAMETERS[name]:
+                    d = node.describe_parameter(p)
+                    assert d.description, p
+                    value = node.get_parameter(p).value
+                    if isinstance(value, float):
+                        assert d.floating_point_range, p
+                    elif isinstance(value, int) and not isinstance(value, bool):
+                        assert d.integer_range, p
+                    assert f'`{p}`' in docs, f'{p} is not in docs/ros.md'
+            assert nodes['controller'].state_batch == 25
+            assert nodes['sim'].truth_batch == 4
+            assert nodes['sim']._clock_period_ns == 20_000_000
+        finally:
+            for node in nodes.values():
+                node.destroy_node()
