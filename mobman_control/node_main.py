@@ -30,6 +30,7 @@ node falls back to message objects if it fails. A raw message in any other
 encapsulation is handed to rclpy's deserialiser.
 """
 
+import gc
 import struct
 import sys
 
@@ -53,13 +54,22 @@ def spin(executor):
 
 
 def run_node(node_class, args=None):
-    """Init rclpy, run one node of node_class until shutdown, clean up."""
+    """
+    Init rclpy, run one node of node_class until shutdown, clean up.
+
+    Once the node is built, everything made so far (modules, the node, its
+    world) is moved out of the garbage collector's way (``gc.freeze``): a full
+    collection then no longer walks tens of thousands of objects in the middle
+    of a control step.
+    """
     rclpy.init(args=args)
     node = None
     try:
         node = node_class()
         executor = make_executor()
         executor.add_node(node)
+        gc.collect()
+        gc.freeze()
         spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
