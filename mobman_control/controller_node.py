@@ -180,17 +180,23 @@ class ControllerNode(Node):
 
         # Serialised CDR in and out (no message objects) if the middleware's is ours.
         self.cdr = cdr_supported()
+        # The state is taken best effort, as sensor data (a reliable publisher then sends
+        # it without acknowledgements); a lost state is sent again by a lockstep
+        # simulator. The command is reliable: each stamp is answered once.
+        sensor_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
         self._sync = StampSynchronizer(3)
         raw = {'raw': True} if self.cdr else {}
         self.create_subscription(
             JointState, 'joint_states',
-            self._on_joint_states_cdr if self.cdr else self._on_joint_states, qos, **raw)
+            self._on_joint_states_cdr if self.cdr else self._on_joint_states, sensor_qos,
+            **raw)
         self.create_subscription(Odometry, 'odom',
-                                 self._on_odom_cdr if self.cdr else self._on_odom, qos, **raw)
+                                 self._on_odom_cdr if self.cdr else self._on_odom, sensor_qos,
+                                 **raw)
         self.create_subscription(
             WrenchStamped, 'wrench', self._on_wrench_cdr if self.cdr else self._on_wrench,
-            qos, **raw)
+            sensor_qos, **raw)
         self._cmd_pub = self.create_publisher(Float64MultiArray, '~/effort_commands', qos)
         self._state_pub = self.create_publisher(Float64MultiArray, '~/state', 1000)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
