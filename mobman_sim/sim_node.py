@@ -404,7 +404,7 @@ class SimNode(Node):
         self._publish_state()
 
     def _step_once(self):
-        self.world.apply_efforts(self._efforts())
+        self.world.set_efforts(self._efforts())      # apply_efforts without its array
         self.world.step()
         self.counters['steps'] += 1
         self._fresh = False
@@ -560,7 +560,9 @@ class SimNode(Node):
         """Add this step's ground truth; publish when ground_truth_batch steps are waiting."""
         if self._truth_pub is not None and not self._truth_sent:
             self._truth_sent = True
-            normal_force, tilt = self.world.contact_truth()
+            # Only this node's step() and reset() move the world: the tilt of the
+            # last read is the current one (read_contact_truth).
+            normal_force, tilt = self.world.read_contact_truth()
             t = self._clock_msg.clock
             rows = self._truth_rows
             rows += (t.sec + t.nanosec * 1e-9, float(normal_force),
