@@ -109,7 +109,9 @@ class CdrError(ValueError):
 def _doubles_struct(n):
     s = _doubles_of.get(n)
     if s is None:
-        s = _doubles_of[n] = struct.Struct(f'<{n}d')
+        s = struct.Struct(f'<{n}d')
+        if len(_doubles_of) < 256:      # the few sizes of a run; a stream of odd ones
+            _doubles_of[n] = s          # is not kept
     return s
 
 
