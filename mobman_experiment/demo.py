@@ -65,13 +65,30 @@ def controller_command(scenario, controller_yaml, sim='/sim', state_batch=BATCH)
     return argv + ['-r', f'~/effort_commands:={sim}/effort_commands']
 
 
-def sim_command(scenario, ground_truth=True, truth_batch=BATCH, clock_period=CLOCK_PERIOD):
-    """Return the argv of the simulator process (lockstep)."""
-    return [sys.executable, '-m', 'mobman_sim.sim_node', '--ros-args',
-            '-p', f'scenario:={scenario}', '-p', 'mode:=lockstep',
-            '-p', f'publish_ground_truth:={"true" if ground_truth else "false"}',
-            '-p', f'ground_truth_batch:={int(truth_batch)}',
-            '-p', f'clock_period:={float(clock_period)!r}']
+def sim_command(scenario, ground_truth=True, truth_batch=BATCH, clock_period=CLOCK_PERIOD,
+                params_file=None):
+    """Return the argv of the simulator process (lockstep), with an optional params file."""
+    argv = [sys.executable, '-m', 'mobman_sim.sim_node', '--ros-args']
+    if params_file is not None:
+        argv += ['--params-file', params_file]
+    return argv + ['-p', f'scenario:={scenario}', '-p', 'mode:=lockstep',
+                   '-p', f'publish_ground_truth:={"true" if ground_truth else "false"}',
+                   '-p', f'ground_truth_batch:={int(truth_batch)}',
+                   '-p', f'clock_period:={float(clock_period)!r}']
+
+
+def write_sim_faults(path, faults_text):
+    """
+    Write a ros__parameters file giving the simulator node its ``faults`` string.
+
+    A file rather than ``-p faults:=...``: on the command line the mapping
+    would need YAML string quoting to stay a string, which a file makes
+    unnecessary whatever the faults text holds.
+    """
+    import yaml
+    with open(path, 'w', encoding='utf-8') as f:
+        yaml.safe_dump({'sim': {'ros__parameters': {'faults': faults_text}}}, f)
+    return path
 
 
 def rows_of(msg):
@@ -194,8 +211,12 @@ def stop(proc, timeout=5.0):
 
 
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
-                 progress=False, log_dir=None):
-    """Run ``steps`` lockstep control steps over DDS; return (TopicRecorder, info dict)."""
+                 progress=False, log_dir=None, sim_params=None):
+    """
+    Run ``steps`` lockstep control steps over DDS; return (TopicRecorder, info dict).
+
+    sim_params: a ros__parameters file for the simulator (e.g. its faults).
+    """
     env = child_env(domain_id)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     import rclpy
@@ -233,7 +254,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
             executor.spin_once(timeout_sec=0.05)
             if time.monotonic() > deadline or procs['controller'].poll() is not None:
                 raise RuntimeError('the controller did not come up')
-        spawn('sim', sim_command(scenario_path))
+        spawn('sim', sim_command(scenario_path, params_file=sim_params))
         deadline = None if timeout is None else time.monotonic() + timeout
         last_pct = -1
         t0 = time.perf_counter()
@@ -286,6 +307,9 @@ def build_parser():
                    help='give up after this many wall seconds')
     p.add_argument('--no-figures', action='store_true', help='skip the figures')
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
+    p.add_argument('--faults', default=None, metavar='YAML',
+                   help='faults for the simulator node to inject, e.g. '
+                   '"{force_noise_std: 0.5}" (its faults parameter; docs/reliability.md)')
     return p
 
 
@@ -296,18 +320,24 @@ def main(argv=None):
         scenario = load_scenario(args.scenario)
         config = load_config(args.controller)
         _, reference, dt = law_setup(scenario)
+        if args.faults is not None:
+            from mobman_sim.sim_node import parse_faults
+            parse_faults(args.faults)       # refused here, naming the key, not in the child
     except (ConfigError, ScenarioError, ValueError, OSError) as exc:
         print(f'mobman-demo: {exc}', file=sys.stderr)
         return 2
     duration = scenario.duration if args.duration is None else args.duration
     steps = int(round(duration / dt))
     os.makedirs(args.out, exist_ok=True)
+    sim_params = None
+    if args.faults is not None:
+        sim_params = write_sim_faults(os.path.join(args.out, 'sim_params.yaml'), args.faults)
     try:
         recorder, info = run_over_ros(os.path.abspath(args.scenario),
                                       os.path.abspath(args.controller), steps,
                                       domain_id=args.domain_id, timeout=args.timeout,
                                       progress=not args.no_progress and sys.stderr.isatty(),
-                                      log_dir=args.out)
+                                      log_dir=args.out, sim_params=sim_params)
     except (RuntimeError, TimeoutError) as exc:
         print(f'mobman-demo: {exc} (logs in {args.out})', file=sys.stderr)
         return 1
@@ -321,15 +351,18 @@ def main(argv=None):
     m['scenario'] = os.path.abspath(args.scenario)
     m['controller'] = os.path.abspath(args.controller)
     m['transport'] = 'ros2 (two processes, lockstep)'
+    if args.faults is not None:
+        m['faults'] = args.faults
     m['lockstep_rate_hz'] = info['lockstep_rate_hz']
     m['steps_missing_ground_truth'] = sum(1 for r in rows if r[2] is None)
     write_json(m, os.path.join(args.out, 'metrics.json'))
     rec.save_csv(os.path.join(args.out, 'timeseries.csv'))
     if not args.no_figures:
         from .plots import make_figures
-        make_figures(rec.as_arrays(), args.out, effort_limits=limits,
+        make_figures(rec, args.out, effort_limits=limits,
                      title_suffix=f' ({config.variant}, over ROS 2)',
                      alpha_true=scenario.surface.alpha)
+    rec.close()                       # its temporary file of rows goes now
     for k in ('rms_position_error_m', 'rms_heading_error_rad', 'rms_arm_error_rad',
               'rms_force_error_n', 'final_alpha_hat', 'contact_lost_s', 'diverged',
               'all_targets_met', 'real_time_factor', 'lockstep_rate_hz'):

@@ -243,3 +243,43 @@ def test_state_delay_stamps_lag_the_sim_clock_by_the_delay():
             assert published == true_at[ns]
             checked += 1
     assert checked >= len(rows) - d
+
+
+def test_demo_refuses_bad_faults_before_starting_a_process(tmp_path, capsys):
+    """mobman-demo --faults with a bad value exits 2 naming the key; nothing is written."""
+    from mobman_experiment import demo
+    out = tmp_path / 'demo'
+    assert demo.main(['--faults', '{state_loss: 1.5}', '--out', str(out), '--no-figures']) == 2
+    assert 'faults.state_loss' in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_demo_faults_over_dds_record_what_the_runner_records(tmp_path):
+    """
+    mobman-demo --faults: the simulator node injects, the rows equal mobman-experiment's.
+
+    Force noise and a sensor bias reach the controller on every step, so the
+    two-process run and the in-process run with the same faults record
+    the same floats (docs/reliability.md, the same faults over DDS).
+    """
+    from mobman_experiment import demo
+    from mobman_experiment.recorder import read_csv
+    from mobman_experiment.runner import run
+    text = '{force_noise_std: 0.5, force_bias: [0.3, 0.0, 0.0], seed: 4}'
+    out = tmp_path / 'demo'
+    code = demo.main(['--faults', text, '--out', str(out), '--no-figures', '--no-progress',
+                      '--duration', '0.3', '--timeout', '90',
+                      '--domain-id', str(domain_id(23))])
+    assert code == 0, (out / 'sim.log').read_text() if (out / 'sim.log').exists() else code
+    assert 'faults:' in (out / 'sim_params.yaml').read_text()
+    ros = read_csv(str(out / 'timeseries.csv'))
+    result = run(load_scenario(SCENARIO), load_config(CONTROLLER), duration=0.3,
+                 faults=faults_from_dict({'force_noise_std': 0.5, 'force_bias': [0.3, 0.0, 0.0],
+                                          'seed': 4}))
+    mine = result.recorder.as_arrays()
+    assert set(ros) == set(mine)
+    for key in mine:
+        assert np.array_equal(ros[key], mine[key], equal_nan=True), key
+    assert not np.array_equal(ros['force'], run(load_scenario(SCENARIO),
+                                                load_config(CONTROLLER),
+                                                duration=0.3).recorder.as_arrays()['force'])
