@@ -55,7 +55,7 @@ controller:
     # projection bound of each c_hat_i
     c_hat_max: 100.0
     # lower projection bound of each c_hat_i (keeps the robust term alive in long runs)
-    c_hat_min: 0.0
+    c_hat_min: 0.4
     # boundary layer of the saturation that replaces sgn(sigma) in (40), Remark 4.2
     sat_width: 0.05
     # limits of tau_l, tau_r (N m), tau_1, tau_2 (N m), tau_3 (N)

@@ -47,7 +47,6 @@ import time
 
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
-from mobman_control.node_main import stamp_of_cdr
 from mobman_control.params import load_config
 from mobman_sim.scenario import load_scenario
 from mobman_sim.sensors import read_sensors
@@ -56,7 +55,7 @@ import numpy as np
 
 from .cli import default_path
 from .recorder import Recorder
-from .runner import desired_q, measurement_of, run
+from .runner import _measure_world, desired_q, measurement_of, run
 
 GOAL_LAW_TO_PHYSICS = 1.0      # the law costs no more than one physics step
 GOAL_LAW_US = 100.0            # ... and a median well under 100 us
@@ -162,62 +161,59 @@ def law_vs_physics(scenario, config, steps, with_reference=True):
 
 def inprocess_shares(scenario, config, duration, truth=True):
     """
-    Run the runner's loop with a timer around each part; return RTF and shares.
+    Run the runner's loop (its fault-free path) with a timer around each part.
 
     Physics is ``World.step`` (PyBullet's stepSimulation and the state read
-    that follows it); law is ``ForceMotionLaw.step``; everything else is
-    sensors, measurement, efforts, ground truth and the recorder.
+    that follows it); law is ``ForceMotionLaw.step``; everything else is the
+    measurement from the world's floats, the efforts, the contact truth and
+    the recorder. Returns the RTF of this instrumented loop and the shares.
     """
     geometry, reference, dt = law_setup(scenario)
     steps = int(round(duration / dt))
     law = ForceMotionLaw(config, geometry, reference, dt)
     rec = Recorder(dt, record_every=10, contact_threshold=config.contact_threshold)
     alpha_true = scenario.surface.alpha
+    tool_mass = float(geometry.tool_mass)
     pc = time.perf_counter
-    t_sense = t_meas = t_law = t_efforts = t_truth = t_record = t_phys = 0.0
+    t_meas = t_law = t_efforts = t_truth = t_record = t_phys = 0.0
     with World(scenario) as world:
         start = pc()
         for _ in range(steps):
             t0 = pc()
-            readings = read_sensors(world)
-            t01 = pc()
-            meas = measurement_of(readings, geometry.tool_mass)
+            meas = _measure_world(world, tool_mass)
             t1 = pc()
             tau = law.step(meas)
             t2 = pc()
-            if not np.all(np.isfinite(tau)):
-                tau = np.zeros(5)
-            world.apply_efforts(tau)
-            tel = law.telemetry
+            world.set_efforts(tau)
             t3 = pc()
             gt = None
             if truth:
-                normal_force, tilt = world.contact_truth()
+                normal_force, tilt = world.read_contact_truth()
                 gt = {'force': normal_force, 'in_contact': normal_force > 0.0,
                       'tilt': tilt, 'alpha': alpha_true}
             t4 = pc()
-            rec.record(meas.t, meas.q, desired_q(reference, meas.t), tel.force,
+            rec.record(meas.t, meas.q, desired_q(reference, meas.t), law.telemetry.force,
                        reference.force, law.alpha_hat, tau, law.c_hat, law.omega_hat,
                        law.eta, truth=gt)
             t5 = pc()
             world.step()
             t6 = pc()
-            t_sense += t01 - t0
-            t_meas += t1 - t01
+            t_meas += t1 - t0
             t_law += t2 - t1
             t_efforts += t3 - t2
             t_truth += t4 - t3
             t_record += t5 - t4
             t_phys += t6 - t5
         wall = pc() - start
+    rec.close()
     return {'rtf': steps * dt / wall, 'wall_us_per_step': 1e6 * wall / steps,
             'share_physics': t_phys / wall, 'share_law': t_law / wall,
             'share_other': 1.0 - (t_phys + t_law) / wall,
             'other_us_per_step': {
-                'read_sensors': 1e6 * t_sense / steps, 'measurement_of': 1e6 * t_meas / steps,
+                'measurement': 1e6 * t_meas / steps,
                 'efforts': 1e6 * t_efforts / steps, 'ground_truth': 1e6 * t_truth / steps,
                 'recorder': 1e6 * t_record / steps,
-                'loop_and_timers': 1e6 * (wall - t_sense - t_meas - t_law - t_efforts - t_truth
+                'loop_and_timers': 1e6 * (wall - t_meas - t_law - t_efforts - t_truth
                                           - t_record - t_phys) / steps}}
 
 
@@ -256,6 +252,10 @@ class _Observer:
     """
 
     def __init__(self):
+        # Imported here: node_main imports rclpy, which the in-process and
+        # memory figures (fresh processes of this module) must not carry.
+        from mobman_control.node_main import stamp_of_cdr
+        self._stamp_of_cdr = stamp_of_cdr
         self.state_at = {}      # stamp (ns) -> first arrival of its odometry
         self.command_at = {}    # stamp (ns) -> first command after it
         self.order = []
@@ -264,7 +264,7 @@ class _Observer:
     def on_odom(self, data):
         now = time.perf_counter()
         try:
-            stamp = stamp_of_cdr(data)
+            stamp = self._stamp_of_cdr(data)
         except (ValueError, struct.error):
             return
         if stamp not in self.state_at:
@@ -443,6 +443,14 @@ def goals(r):
     add('in-process RTF at 1 ms (>= 10)', r['inprocess_rtf'], GOAL_INPROCESS_RTF, True)
     add('DDS lockstep RTF at 1 ms (>= 1)', r['dds_rtf'], GOAL_DDS_RTF, True)
     add('DDS cycle p99 ms (<= 2)', r['dds_cycle_ms_p99'], GOAL_DDS_P99_MS, False)
+    phys = r.get('physics_us_median')
+    if phys and r.get('inprocess_rtf') is not None and r['inprocess_rtf'] < GOAL_INPROCESS_RTF:
+        # Where the time goes when the in-process goal is missed.
+        name, value, goal, met, text = out[2]
+        cap = 1e3 * (r['dt_ms'] if 'dt_ms' in r else 1.0) / phys
+        out[2] = (name, value, goal, met,
+                  f'{text}; World.step alone ({phys:.0f} us) caps it at {cap:.1f}, '
+                  f'the rest of the step is {r["inprocess_us_per_step"] - phys:.0f} us')
     return out
 
 
@@ -533,7 +541,7 @@ def bench(scenario_path, controller_yaml, quick=False, dds=True):
     growth = (b['peak_rss_mb'] - a['peak_rss_mb']) / (long_ - short) * 60.0
     r['rss_growth_mb_per_sim_minute'] = growth
     note = ('memory grows with the run: {:+.2f} MB per sim-minute between {:g} s and {:g} s '
-            '(the recorder keeps every 10th step in memory: {} rows at {:g} s)'.format(
+            '({} recorder rows at {:g} s)'.format(
                 growth, short, long_, b['recorder_rows'], long_)
             if growth > 0.5 else
             'memory stays flat ({:+.2f} MB per sim-minute between {:g} s and {:g} s)'.format(
