@@ -35,7 +35,6 @@ middleware's serialisation is that codec's; otherwise as message objects.
 ``state_batch`` > 1 sends that many ~/state rows per message.
 """
 
-from array import array
 import math
 import struct
 
@@ -53,7 +52,7 @@ from mobman_control.node_main import CdrError
 from mobman_control.node_main import decode_joint_state
 from mobman_control.node_main import decode_odometry
 from mobman_control.node_main import decode_wrench_stamped
-from mobman_control.node_main import Float64ArrayCdr
+from mobman_control.node_main import publish_rows
 from mobman_control.node_main import run_node
 from mobman_control.ros_params import LiveConfig
 from mobman_control.ros_params import package_file
@@ -482,19 +481,8 @@ class ControllerNode(Node):
         if not rows:
             return
         self._state_rows = []
-        n_fields = len(STATE_FIELDS)
-        n = len(rows) // n_fields
-        if self.cdr:
-            writer = self._state_cdr.get(n)
-            if writer is None:
-                writer = self._state_cdr[n] = Float64ArrayCdr(state_layout(n))
-            self._state_pub.publish(writer.pack(array('d', rows)))
-            return
-        msg = Float64MultiArray()
-        msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c)
-                          for a, b, c in state_layout(n)]
-        msg.data = array('d', rows)
-        self._state_pub.publish(msg)
+        publish_rows(self._state_pub, rows, len(STATE_FIELDS), state_layout, self._state_cdr,
+                     self.cdr)
 
     def _watchdog(self):
         now = self.get_clock().now().nanoseconds

@@ -30,6 +30,7 @@ node falls back to message objects if it fails. A raw message in any other
 encapsulation is handed to rclpy's deserialiser.
 """
 
+from array import array
 import gc
 import struct
 import sys
@@ -413,3 +414,26 @@ def _check_cdr():
         msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c) for a, b, c in dims]
         ok &= decode_float64_array(serialize_message(msg)) == data
     return bool(ok)
+
+
+def publish_rows(publisher, rows, n_fields, layout, writers, cdr):
+    """
+    Publish flat rows of n_fields values as one Float64MultiArray [steps, fields].
+
+    layout(n) gives the (label, size, stride) of each dimension for n rows;
+    writers caches a Float64ArrayCdr per n when cdr (the bytes are published),
+    else a message object is built.
+    """
+    n = len(rows) // n_fields
+    if cdr:
+        writer = writers.get(n)
+        if writer is None:
+            writer = writers[n] = Float64ArrayCdr(layout(n))
+        publisher.publish(writer.pack(array('d', rows)))
+        return
+    from std_msgs.msg import Float64MultiArray
+    from std_msgs.msg import MultiArrayDimension
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c) for a, b, c in layout(n)]
+    msg.data = array('d', rows)
+    publisher.publish(msg)

@@ -66,7 +66,7 @@ from geometry_msgs.msg import WrenchStamped
 from mobman_control.node_main import cdr_supported
 from mobman_control.node_main import CdrError
 from mobman_control.node_main import decode_float64_array
-from mobman_control.node_main import Float64ArrayCdr
+from mobman_control.node_main import publish_rows
 from mobman_control.node_main import JointStateCdr
 from mobman_control.node_main import OdometryCdr
 from mobman_control.node_main import run_node
@@ -93,7 +93,6 @@ from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-from std_msgs.msg import MultiArrayDimension
 from std_srvs.srv import Trigger
 import yaml
 
@@ -577,18 +576,8 @@ class SimNode(Node):
         if not rows or self._truth_pub is None:
             return
         self._truth_rows = []
-        n = len(rows) // len(TRUTH_FIELDS)
-        if self.cdr:
-            writer = self._truth_cdr.get(n)
-            if writer is None:
-                writer = self._truth_cdr[n] = Float64ArrayCdr(truth_layout(n))
-            self._truth_pub.publish(writer.pack(array('d', rows)))
-            return
-        msg = Float64MultiArray()
-        msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c)
-                          for a, b, c in truth_layout(n)]
-        msg.data = array('d', rows)
-        self._truth_pub.publish(msg)
+        publish_rows(self._truth_pub, rows, len(TRUTH_FIELDS), truth_layout, self._truth_cdr,
+                     self.cdr)
 
     def _publish_diagnostics(self):
         c = self.counters

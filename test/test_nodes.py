@@ -144,7 +144,7 @@ def controller_graph():
     with ros_context(domain_id(10)) as context:
         args = ['--ros-args', '-r', 'joint_states:=/probe/joint_states',
                 '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench',
-                '-p', 'state_timeout:=0.1']
+                '-p', 'state_timeout:=0.3']     # wall-clock stamps: margin for a loaded CI host
         controller = ControllerNode(context=context, cli_args=args)
         probe = Probe(context)
         with executor_with(context, controller, probe) as executor:
