@@ -66,9 +66,9 @@ from geometry_msgs.msg import WrenchStamped
 from mobman_control.node_main import cdr_supported
 from mobman_control.node_main import CdrError
 from mobman_control.node_main import decode_float64_array
-from mobman_control.node_main import publish_rows
 from mobman_control.node_main import JointStateCdr
 from mobman_control.node_main import OdometryCdr
+from mobman_control.node_main import publish_rows
 from mobman_control.node_main import run_node
 from mobman_control.node_main import WrenchStampedCdr
 from mobman_control.ros_params import package_file
