@@ -129,6 +129,7 @@ class TopicRecorder:
         self.truth = {}
         self.first_wall = None
         self.first_rows = 0             # rows of the first ~/state message
+        self.last_stamp = -1            # newest ~/state stamp (ns)
         self.last_wall = None
         self.node = None
 
@@ -153,7 +154,10 @@ class TopicRecorder:
             self.first_rows = len(rows)
         self.last_wall = now
         for data in rows:
-            self.state[round(data[0] * 1e9)] = data
+            ns = round(data[0] * 1e9)
+            self.state[ns] = data
+            if ns > self.last_stamp:
+                self.last_stamp = ns
 
     def _on_truth(self, msg):
         for data in rows_of(msg):
@@ -163,9 +167,11 @@ class TopicRecorder:
         """Return how many control steps have been recorded."""
         return len(self.state)
 
-    def ordered(self, steps=None):
-        """Return the state rows in time order (the first ``steps``)."""
+    def ordered(self, steps=None, before_ns=None):
+        """Return the state rows in time order (the first ``steps``, stamps < before_ns)."""
         keys = sorted(self.state)
+        if before_ns is not None:
+            keys = [k for k in keys if k < before_ns]
         if steps is not None:
             keys = keys[:steps]
         return [(k, self.state[k], self.truth.get(k)) for k in keys]
@@ -211,11 +217,14 @@ def stop(proc, timeout=5.0):
 
 
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
-                 progress=False, log_dir=None, sim_params=None):
+                 progress=False, log_dir=None, sim_params=None, dt=None):
     """
     Run ``steps`` lockstep control steps over DDS; return (TopicRecorder, info dict).
 
     sim_params: a ros__parameters file for the simulator (e.g. its faults).
+    Without dt the run lasts until ``steps`` steps are answered; with dt (s)
+    until a step stamped (steps - 1) dt or later is, so that steps the
+    controller never saw (lost states) do not lengthen the run.
     """
     env = child_env(domain_id)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -258,16 +267,23 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
         deadline = None if timeout is None else time.monotonic() + timeout
         last_pct = -1
         t0 = time.perf_counter()
-        while recorder.steps_recorded() < steps:
+        last_ns = None if dt is None else round((steps - 1) * dt * 1e9)
+
+        def recorded():
+            if last_ns is None:
+                return recorder.steps_recorded()
+            return min(steps, int(round(recorder.last_stamp / (dt * 1e9))) + 1)
+
+        while recorded() < steps:
             executor.spin_once(timeout_sec=0.05)
             for name, p in procs.items():
                 if p.poll() is not None:
                     raise RuntimeError(f'the {name} process exited ({p.returncode})')
             if deadline is not None and time.monotonic() > deadline:
-                raise TimeoutError(f'{recorder.steps_recorded()} of {steps} steps in '
+                raise TimeoutError(f'{recorded()} of {steps} steps in '
                                    f'{timeout} s')
             if progress:
-                pct = int(100 * recorder.steps_recorded() / steps)
+                pct = int(100 * recorded() / steps)
                 if pct != last_pct:
                     last_pct = pct
                     sys.stderr.write(f'\r[{"#" * (pct // 4):<25}] {pct:3d}%  '
@@ -277,7 +293,9 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
             sys.stderr.write('\n')
         # the ground truth of the last steps may still be on its way
         end = time.monotonic() + 2.0
-        want = sorted(recorder.state)[:steps]
+        want = [k for k, _, _ in recorder.ordered(
+            None if last_ns is not None else steps,
+            None if last_ns is None else last_ns + 1)]
         while any(k not in recorder.truth for k in want) and time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)
         info['wall_seconds'] = time.perf_counter() - t0
@@ -337,11 +355,11 @@ def main(argv=None):
                                       os.path.abspath(args.controller), steps,
                                       domain_id=args.domain_id, timeout=args.timeout,
                                       progress=not args.no_progress and sys.stderr.isatty(),
-                                      log_dir=args.out, sim_params=sim_params)
+                                      log_dir=args.out, sim_params=sim_params, dt=dt)
     except (RuntimeError, TimeoutError) as exc:
         print(f'mobman-demo: {exc} (logs in {args.out})', file=sys.stderr)
         return 1
-    rows = recorder.ordered(steps)
+    rows = recorder.ordered(steps, before_ns=round((steps - 0.5) * dt * 1e9))
     rec = fill_recorder(rows, reference, dt, config.contact_threshold)
     limits = [float(v) for v in scenario.effort_limits.as_list()]
     m = compute_metrics(rec, rec.summary(), alpha_true=scenario.surface.alpha,
@@ -355,6 +373,7 @@ def main(argv=None):
         m['faults'] = args.faults
     m['lockstep_rate_hz'] = info['lockstep_rate_hz']
     m['steps_missing_ground_truth'] = sum(1 for r in rows if r[2] is None)
+    m['steps_unanswered'] = steps - len(rows)     # states lost (faults) or refused
     write_json(m, os.path.join(args.out, 'metrics.json'))
     rec.save_csv(os.path.join(args.out, 'timeseries.csv'))
     if not args.no_figures:

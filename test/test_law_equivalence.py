@@ -40,8 +40,10 @@ import pytest
 
 RTOL = 1e-9
 ATOL = 1e-9
-# The contact-loss mode came after the frozen reference: it is off in every
-# comparison here (test_law.py tests it).
+# The contact-loss mode, the lower bound on c_hat and the force filter came
+# after the frozen reference: they are off in every comparison here
+# (test_law.py tests them).
+AFTER_REFERENCE = {'contact_loss_mode': False, 'c_hat_min': 0.0, 'force_filter_cutoff': 0.0}
 SWITCHES = tuple(s.name for s in SCHEMA if s.type == 'bool' and s.name != 'contact_loss_mode')
 STATES = ('eta', 'mu', 'vartheta', 'force_integral', 'c_hat', 'w_hat', 'omega_hat',
           'alpha_hat', 't_prev')
@@ -52,7 +54,7 @@ TELEMETRY = ('e', 'e_arm', 'eta', 'force', 'force_error', 'w_hat', 'c_hat', 'ome
 def _configs():
     out = []
     for name in ('controller.yaml', 'controller_paper.yaml'):
-        base = load_config(default_path('config', name), overrides={'contact_loss_mode': False})
+        base = load_config(default_path('config', name), overrides=AFTER_REFERENCE)
         out.append((name, base))
         for switch in SWITCHES:
             flipped = base.replace(**{switch: not getattr(base, switch)})
@@ -193,7 +195,7 @@ def scenario():
 @pytest.mark.parametrize('name', ['controller.yaml', 'controller_paper.yaml'])
 def test_closed_loop_on_the_world_agrees(scenario, name):
     """One second of the paper scenario; the world follows the reference's efforts."""
-    config = load_config(default_path('config', name), overrides={'contact_loss_mode': False})
+    config = load_config(default_path('config', name), overrides=AFTER_REFERENCE)
     geometry, reference, dt = law_setup(scenario)
     trace = _Trace(*_pair(config, geometry, reference, dt))
     with World(scenario) as world:
