@@ -172,6 +172,8 @@ class ControllerNode(Node):
                              f'arm_1, arm_2, arm_3], got {list(self.joints)}')
         self._arm_joints = self.joints[2:]
         self.sensor_frame = self.get_parameter('sensor_frame').value
+        self.odom_frames = (self.get_parameter('odom_frame').value,
+                            self.get_parameter('base_frame').value)
         self.state_timeout = self.get_parameter('state_timeout').value
         self._publish_state = self.get_parameter('publish_state').value
         self.state_batch = self.get_parameter('state_batch').value
@@ -245,6 +247,13 @@ class ControllerNode(Node):
         self.declare_parameter('sensor_frame', 'tip_ft_sensor', ParameterDescriptor(
             description='frame_id a wrench must carry; any other frame is refused',
             read_only=True))
+        self.declare_parameter('odom_frame', 'odom', ParameterDescriptor(
+            description='frame_id odometry must carry (the frame of the desired path)',
+            read_only=True))
+        self.declare_parameter('base_frame', 'base_link', ParameterDescriptor(
+            description='child_frame_id odometry must carry (the axle-centre frame its '
+                        'twist is given in)',
+            read_only=True))
         self.declare_parameter('state_timeout', 0.1, ParameterDescriptor(
             description='a paired state older than this (s, node clock) is refused; '
                         'with none for this long, zero efforts are published',
@@ -277,7 +286,8 @@ class ControllerNode(Node):
     def _on_odom(self, msg):
         p, o = msg.pose.pose.position, msg.pose.pose.orientation
         lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-        self._offer(1, stamp_ns(msg.header.stamp), ((p.x, p.y, p.z, o.x, o.y, o.z, o.w),
+        self._offer(1, stamp_ns(msg.header.stamp), ((msg.header.frame_id, msg.child_frame_id),
+                                                    (p.x, p.y, p.z, o.x, o.y, o.z, o.w),
                                                     (lin.x, lin.y, lin.z,
                                                      ang.x, ang.y, ang.z)))
 
@@ -294,10 +304,10 @@ class ControllerNode(Node):
 
     def _on_odom_cdr(self, data):
         try:
-            ns, pose, twist = decode_odometry(data)
+            ns, frames, pose, twist = decode_odometry(data)
         except (CdrError, struct.error):
             return self._undecoded(data, Odometry, self._on_odom)
-        self._offer(1, ns, (pose, twist))
+        self._offer(1, ns, (frames, pose, twist))
 
     def _on_wrench_cdr(self, data):
         try:
@@ -347,7 +357,7 @@ class ControllerNode(Node):
             self.law.set_config(config)
 
         now = self._now_ns()
-        reason, kind = self._check(ns, now, js, wrench)
+        reason, kind = self._check(ns, now, js, odom, wrench)
         if reason is None and self._law_ns is not None and ns < self._law_ns:
             if self._last_good_time is not None and now < self._last_good_time:
                 # Stamps and the clock both went back: the simulator was reset.
@@ -359,7 +369,7 @@ class ControllerNode(Node):
                 reason, kind = (f'out-of-order stamp: {(self._law_ns - ns) * 1e-9:.6f} s '
                                 'older than the last state used', 'out_of_order')
         if reason is None:
-            pose, twist = odom
+            _, pose, twist = odom
             force = wrench[1]
             i, j, k = self._js_index
             pos, vel = js[1], js[2]
@@ -427,7 +437,7 @@ class ControllerNode(Node):
         law.reset()
         return None, why + ': zero efforts, law reset', 'law_fault'
 
-    def _check(self, ns, now, js, wrench):
+    def _check(self, ns, now, js, odom, wrench):
         """Return (reason, counter) if the paired state must not be used, else (None, None)."""
         age = (now - ns) * 1e-9
         if age > self.state_timeout or ns < 0:
@@ -439,6 +449,9 @@ class ControllerNode(Node):
         if wrench[0] != self.sensor_frame:
             return (f'wrench in frame {wrench[0]!r}, expected '
                     f'{self.sensor_frame!r}', 'wrong_frame')
+        if odom[0] != self.odom_frames:
+            return (f'odometry of {odom[0][1]!r} in {odom[0][0]!r}, expected '
+                    f'{self.odom_frames[1]!r} in {self.odom_frames[0]!r}', 'wrong_frame')
         names, positions, velocities = js
         idx = self._arm_index(names)
         if self._js_duplicates:

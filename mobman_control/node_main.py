@@ -194,12 +194,19 @@ def decode_joint_state(b):
 
 
 def decode_odometry(b):
-    """Return (stamp ns, pose (x, y, z, qx, qy, qz, qw), twist (6)) of a serialised Odometry."""
+    """
+    Return (stamp ns, frames, pose, twist) of a serialised Odometry.
+
+    frames = (frame_id, child_frame_id); pose = (x, y, z, qx, qy, qz, qw);
+    twist = (vx, vy, vz, wx, wy, wz).
+    """
     ns, p = _header(b)
-    p = _align8(_skip_string(b, _skip_string(b, p)))
+    frame, p = _string(b, p)
+    child, p = _string(b, p)
+    p = _align8(p)
     if p + _ODOM_END > len(b):
         raise CdrError('odometry beyond the message')
-    return ns, _d7(b, p), _d6(b, p + _POSE_TO_TWIST)
+    return ns, (frame, child), _d7(b, p), _d6(b, p + _POSE_TO_TWIST)
 
 
 def decode_wrench_stamped(b):
@@ -395,7 +402,8 @@ def _check_cdr():
     ok &= not odom.pose.covariance.any() and not odom.twist.covariance.any()
     odom.header.frame_id, odom.child_frame_id = 'o', 'base_link'
     odom.pose.covariance[3] = 11.0
-    ok &= decode_odometry(serialize_message(odom)) == (5_000_000_006, pose, twist)
+    ok &= decode_odometry(serialize_message(odom)) == (5_000_000_006, ('o', 'base_link'),
+                                                       pose, twist)
 
     force, torque = (1.5, -2.5, 3.5), (0.25, 0.5, -0.75)
     w = deserialize_message(WrenchStampedCdr('tip').pack(7, 8, force, torque), WrenchStamped)

@@ -261,13 +261,17 @@ def test_controller_odom_and_wrench_property(controller, readings, data):
         obj, axes = fields[data.draw(st.integers(0, len(fields) - 1))]
         setattr(obj, data.draw(st.sampled_from(axes)), data.draw(any_float))
     wrench.header.frame_id = data.draw(frames_st)
-    odom.header.frame_id = data.draw(st.sampled_from(['odom', '', 'map']))
+    odom.header.frame_id = data.draw(st.sampled_from(['odom', 'odom', '', 'map']))
+    odom.child_frame_id = data.draw(st.sampled_from(['base_link', 'base_link', '', 'odom']))
     order = data.draw(st.permutations([0, 1, 2]))
     before = snapshot(controller)
     kind = assert_one_answer(controller, before, feed(controller, (js, odom, wrench), order))
     if wrench.header.frame_id != 'tip_ft_sensor':
         assert kind == 'wrong_frame'
         assert repr(wrench.header.frame_id) in controller.status[1]
+    elif (odom.header.frame_id, odom.child_frame_id) != ('odom', 'base_link'):
+        assert kind == 'wrong_frame'
+        assert 'odometry of' in controller.status[1]
     else:
         p, o = odom.pose.pose.position, odom.pose.pose.orientation
         lin, ang, f = odom.twist.twist.linear, odom.twist.twist.angular, wrench.wrench.force

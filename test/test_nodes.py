@@ -110,7 +110,7 @@ class Probe(Node):
         self.wrench_pub.publish(wrench)
 
     def messages(self, r, stamp, frame='tip_ft_sensor', names=None, positions=None,
-                 order=(0, 1, 2, 3, 4)):
+                 order=(0, 1, 2, 3, 4), odom_frames=('odom', 'base_link')):
         """Return one (joint_states, odom, wrench) set from SensorReadings ``r``."""
         names = names or r.joint_names
         positions = positions or r.joint_positions
@@ -120,6 +120,7 @@ class Probe(Node):
         js.header.stamp = stamp
         odom = Odometry()
         odom.header.stamp = stamp
+        odom.header.frame_id, odom.child_frame_id = odom_frames
         p, o = odom.pose.pose.position, odom.pose.pose.orientation
         p.x, p.y, p.z, o.x, o.y, o.z, o.w = r.base_pose
         t = odom.twist.twist
@@ -234,13 +235,14 @@ def rclpy_duration(seconds):
 
 @pytest.mark.parametrize('kind, kwargs, words', [
     ('wrong_frame', {'frame': 'tool0'}, "frame 'tool0'"),
+    ('wrong_frame', {'odom_frames': ('odom', 'odom')}, "odometry of 'odom' in 'odom'"),
     ('missing_joint', {'names': ('wheel_left_joint', 'wheel_right_joint', 'arm_joint_1',
                                  'arm_joint_2', 'elbow')}, 'arm_joint_3'),
     ('non_finite', {'positions': (0.0, 0.0, float('nan'), 1.0, 0.1)}, 'non-finite'),
 ])
 def test_controller_refuses_bad_state_and_recovers(controller_graph, readings, kind, kwargs,
                                                    words):
-    """Wrong wrench frame, a joint missing by name, NaN: zeros, counted, diagnosed."""
+    """Wrong wrench or odometry frame, a joint missing by name, NaN: zeros, counted, diagnosed."""
     executor, controller, probe = controller_graph
     assert send_and_wait(executor, probe, readings, **kwargs) == [0.0] * 5
     assert controller.refused[kind] == 1
@@ -448,8 +450,9 @@ def test_odometry_and_wrench_cdr_are_rclpys(frames, stamp, values, cov):
     t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z = twist
     odom.pose.covariance[:] = cov
     odom.twist.covariance[5] = cov
-    ns, got_pose, got_twist = node_main.decode_odometry(serialize_message(odom))
+    ns, got_frames, got_pose, got_twist = node_main.decode_odometry(serialize_message(odom))
     assert ns == stamp[0] * 1_000_000_000 + stamp[1]
+    assert got_frames == tuple(frames)
     assert bits(got_pose) == bits(pose) and bits(got_twist) == bits(twist)
     back = deserialize_message(node_main.OdometryCdr(*frames).pack(*stamp, pose, twist),
                                Odometry)
@@ -628,8 +631,8 @@ def test_the_message_object_path_gives_the_same_run():
 
 # -- the parameters the nodes add: descriptors, docs and YAML -----------------------------
 NODE_PARAMETERS = {
-    'controller': ('scenario', 'joints', 'sensor_frame', 'state_timeout', 'publish_state',
-                   'state_batch'),
+    'controller': ('scenario', 'joints', 'sensor_frame', 'odom_frame', 'base_frame',
+                   'state_timeout', 'publish_state', 'state_batch'),
     'sim': ('scenario', 'mode', 'command_timeout', 'lockstep_timeout', 'joints',
             'odom_frame', 'base_frame', 'sensor_frame', 'publish_ground_truth',
             'clock_period', 'ground_truth_batch', 'faults'),
