@@ -9,6 +9,12 @@ cases:
     faults: {force_noise_std: 0.5, seed: 1}
   - name: force noise 2 N
     faults: {force_noise_std: 2.0, seed: 1}
+  - name: force noise 0.5 N, 30 Hz filter
+    set: [force_filter_cutoff=30.0]
+    faults: {force_noise_std: 0.5, seed: 1}
+  - name: force noise 2 N, 30 Hz filter
+    set: [force_filter_cutoff=30.0]
+    faults: {force_noise_std: 2.0, seed: 1}
   - name: force bias 1 N (sensor x)
     faults: {force_bias: [1.0, 0.0, 0.0]}
   - name: force bias 2 N (sensor z)
