@@ -129,6 +129,7 @@ class TopicRecorder:
         self.truth = {}
         self.first_wall = None
         self.first_rows = 0             # rows of the first ~/state message
+        self.rows_seen = 0              # ~/state rows received (kept or passed on)
         self.last_stamp = -1            # newest ~/state stamp (ns)
         self.last_wall = None
         self.node = None
@@ -155,17 +156,28 @@ class TopicRecorder:
         self.last_wall = now
         for data in rows:
             ns = round(data[0] * 1e9)
+            if ns not in self.state:
+                self.rows_seen += 1
             self.state[ns] = data
             if ns > self.last_stamp:
                 self.last_stamp = ns
+        self._flush()
 
     def _on_truth(self, msg):
         for data in rows_of(msg):
             self.truth[round(data[0] * 1e9)] = data
+        self._flush()
+
+    def _flush(self):
+        """Pass rows on as they complete (StreamingRecorder); this class keeps them all."""
 
     def steps_recorded(self):
         """Return how many control steps have been recorded."""
-        return len(self.state)
+        return self.rows_seen
+
+    def waiting_for_truth(self, before_ns):
+        """Return whether a kept state row stamped before before_ns lacks its ground truth."""
+        return any(k < before_ns and k not in self.truth for k in self.state)
 
     def ordered(self, steps=None, before_ns=None):
         """Return the state rows in time order (the first ``steps``, stamps < before_ns)."""
@@ -180,25 +192,85 @@ class TopicRecorder:
         """Return the control steps recorded after the first message per wall second."""
         if self.first_wall is None or self.last_wall == self.first_wall:
             return 0.0
-        return (len(self.state) - self.first_rows) / (self.last_wall - self.first_wall)
+        return (self.rows_seen - self.first_rows) / (self.last_wall - self.first_wall)
 
 
-def fill_recorder(rows, reference, dt, contact_threshold):
-    """Feed recorded ~/state rows to a Recorder, as the in-process runner does."""
+class StreamingRecorder(TopicRecorder):
+    """
+    A TopicRecorder that hands each row to ``sink(ns, state, truth)`` and forgets it.
+
+    A row goes out, in stamp order, once its ground truth has arrived, or with
+    truth None once ground truth of a later step has (in lockstep the truth
+    comes in order, so that one will not come). Memory holds only the rows in
+    flight, whatever the length of the run; ``finish()`` passes on the rest.
+    """
+
+    def __init__(self, sink):
+        """Pass completed rows to sink."""
+        super().__init__()
+        self.sink = sink
+        self._newest_truth = -1
+
+    def _flush(self):
+        state, truth = self.state, self.truth
+        if truth:
+            newest = max(truth)
+            if newest > self._newest_truth:
+                self._newest_truth = newest
+        while state:
+            k = min(state)
+            if k in truth:
+                self.sink(k, state.pop(k), truth.pop(k))
+            elif k < self._newest_truth:
+                self.sink(k, state.pop(k), None)
+            else:
+                break
+        if truth and state:
+            oldest = min(state)
+            for k in [k for k in truth if k < oldest]:
+                del truth[k]            # a step with no state row (a lost state)
+        elif truth and not state:
+            for k in [k for k in truth if k <= self.last_stamp]:
+                del truth[k]
+
+    def finish(self):
+        """Pass on every row still held, with the ground truth there is."""
+        for k in sorted(self.state):
+            self.sink(k, self.state.pop(k), self.truth.pop(k, None))
+        self.truth.clear()
+
+    def ordered(self, steps=None, before_ns=None):
+        """Rows are not kept: read them where the sink put them."""
+        raise TypeError('a StreamingRecorder keeps no rows; its sink has them')
+
+
+def row_feeder(rec, reference):
+    """Return feed(s, gt): one ~/state row and its ground truth row into Recorder rec."""
     from mobman_control.controller_node import STATE_FIELDS
     ix = {name: i for i, name in enumerate(STATE_FIELDS)}
     q_sl = slice(ix['x'], ix['theta3'] + 1)
     tau_sl = slice(ix['tau_l'], ix['tau_3'] + 1)
     c_sl = slice(ix['c_hat_1'], ix['c_hat_5'] + 1)
-    rec = Recorder(dt, record_every=10, contact_threshold=contact_threshold)
-    for _, s, gt in rows:
+    i_lam, i_lam_d, i_alpha = ix['lambda_h'], ix['lambda_d'], ix['alpha_hat']
+    i_omega, i_eta = ix['omega_hat'], ix['eta']
+
+    def feed(s, gt):
         t = s[0]
         truth = None
         if gt is not None:
             truth = {'force': gt[1], 'in_contact': gt[2] > 0.5, 'tilt': gt[3], 'alpha': gt[4]}
-        rec.record(t, list(s[q_sl]), desired_q(reference, t), s[ix['lambda_h']],
-                   s[ix['lambda_d']], s[ix['alpha_hat']], list(s[tau_sl]), list(s[c_sl]),
-                   s[ix['omega_hat']], s[ix['eta']], truth=truth)
+        rec.record(t, list(s[q_sl]), desired_q(reference, t), s[i_lam], s[i_lam_d],
+                   s[i_alpha], list(s[tau_sl]), list(s[c_sl]), s[i_omega], s[i_eta],
+                   truth=truth)
+    return feed
+
+
+def fill_recorder(rows, reference, dt, contact_threshold):
+    """Feed recorded ~/state rows to a Recorder, as the in-process runner does."""
+    rec = Recorder(dt, record_every=10, contact_threshold=contact_threshold)
+    feed = row_feeder(rec, reference)
+    for _, s, gt in rows:
+        feed(s, gt)
     return rec
 
 
@@ -217,14 +289,15 @@ def stop(proc, timeout=5.0):
 
 
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
-                 progress=False, log_dir=None, sim_params=None, dt=None):
+                 progress=False, log_dir=None, sim_params=None, dt=None, recorder=None):
     """
     Run ``steps`` lockstep control steps over DDS; return (TopicRecorder, info dict).
 
     sim_params: a ros__parameters file for the simulator (e.g. its faults).
     Without dt the run lasts until ``steps`` steps are answered; with dt (s)
     until a step stamped (steps - 1) dt or later is, so that steps the
-    controller never saw (lost states) do not lengthen the run.
+    controller never saw (lost states) do not lengthen the run. recorder: a
+    TopicRecorder (default) or a StreamingRecorder to fill.
     """
     env = child_env(domain_id)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -238,7 +311,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     context = Context()
     init_kw = {} if domain_id is None else {'domain_id': domain_id}
     rclpy.init(context=context, **init_kw)
-    recorder = TopicRecorder()
+    recorder = TopicRecorder() if recorder is None else recorder
     procs = {}
     info = {'steps_requested': steps}
     logs = {}
@@ -293,10 +366,12 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
             sys.stderr.write('\n')
         # the ground truth of the last steps may still be on its way
         end = time.monotonic() + 2.0
-        want = [k for k, _, _ in recorder.ordered(
-            None if last_ns is not None else steps,
-            None if last_ns is None else last_ns + 1)]
-        while any(k not in recorder.truth for k in want) and time.monotonic() < end:
+        if last_ns is None:
+            keys = sorted(recorder.state)[:steps]
+            until = keys[-1] + 1 if keys else 0
+        else:
+            until = last_ns + 1
+        while recorder.waiting_for_truth(until) and time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)
         info['wall_seconds'] = time.perf_counter() - t0
         info['lockstep_rate_hz'] = recorder.rate()
@@ -350,17 +425,32 @@ def main(argv=None):
     sim_params = None
     if args.faults is not None:
         sim_params = write_sim_faults(os.path.join(args.out, 'sim_params.yaml'), args.faults)
+    # Rows go to the Recorder as they arrive (memory flat in the run's length);
+    # those stamped at or after the duration are left out, as the runner has none.
+    rec = Recorder(dt, record_every=10, contact_threshold=config.contact_threshold)
+    feed = row_feeder(rec, reference)
+    before_ns = round((steps - 0.5) * dt * 1e9)
+    counts = {'rows': 0, 'no_truth': 0}
+
+    def sink(ns, s, gt):
+        if ns < before_ns and counts['rows'] < steps:
+            counts['rows'] += 1
+            counts['no_truth'] += gt is None
+            feed(s, gt)
+
+    streaming = StreamingRecorder(sink)
     try:
-        recorder, info = run_over_ros(os.path.abspath(args.scenario),
-                                      os.path.abspath(args.controller), steps,
-                                      domain_id=args.domain_id, timeout=args.timeout,
-                                      progress=not args.no_progress and sys.stderr.isatty(),
-                                      log_dir=args.out, sim_params=sim_params, dt=dt)
+        _, info = run_over_ros(os.path.abspath(args.scenario),
+                               os.path.abspath(args.controller), steps,
+                               domain_id=args.domain_id, timeout=args.timeout,
+                               progress=not args.no_progress and sys.stderr.isatty(),
+                               log_dir=args.out, sim_params=sim_params, dt=dt,
+                               recorder=streaming)
     except (RuntimeError, TimeoutError) as exc:
+        rec.close()
         print(f'mobman-demo: {exc} (logs in {args.out})', file=sys.stderr)
         return 1
-    rows = recorder.ordered(steps, before_ns=round((steps - 0.5) * dt * 1e9))
-    rec = fill_recorder(rows, reference, dt, config.contact_threshold)
+    streaming.finish()
     limits = [float(v) for v in scenario.effort_limits.as_list()]
     m = compute_metrics(rec, rec.summary(), alpha_true=scenario.surface.alpha,
                         effort_limits=limits, sim_seconds=rec.calls * dt,
@@ -372,8 +462,8 @@ def main(argv=None):
     if args.faults is not None:
         m['faults'] = args.faults
     m['lockstep_rate_hz'] = info['lockstep_rate_hz']
-    m['steps_missing_ground_truth'] = sum(1 for r in rows if r[2] is None)
-    m['steps_unanswered'] = steps - len(rows)     # states lost (faults) or refused
+    m['steps_missing_ground_truth'] = counts['no_truth']
+    m['steps_unanswered'] = steps - counts['rows']     # states lost (faults) or refused
     write_json(m, os.path.join(args.out, 'metrics.json'))
     rec.save_csv(os.path.join(args.out, 'timeseries.csv'))
     if not args.no_figures:
