@@ -47,6 +47,7 @@ from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.measurement import from_sensors
 from mobman_control.measurement import MeasurementError
+from mobman_control.node_main import batch_layout
 from mobman_control.node_main import cdr_supported
 from mobman_control.node_main import CdrError
 from mobman_control.node_main import decode_joint_state
@@ -93,15 +94,8 @@ _STALE = DiagnosticStatus.STALE
 
 
 def state_layout(rows):
-    """
-    Return the layout (label, size, stride) of a ~/state message of ``rows`` cycles.
-
-    One row: [STATE_FIELDS] (dim[0].label names the fields); more:
-    [cycles, STATE_FIELDS] (dim[1].label names them), row-major.
-    """
-    n = len(STATE_FIELDS)
-    fields = (','.join(STATE_FIELDS), n, n)
-    return (fields,) if rows == 1 else (('cycles', rows, rows * n), fields)
+    """Return the layout (label, size, stride) of a ~/state message of ``rows`` cycles."""
+    return batch_layout(STATE_FIELDS, rows, 'cycles')
 
 
 def stamp_ns(stamp):

@@ -424,6 +424,18 @@ def _check_cdr():
     return bool(ok)
 
 
+def batch_layout(fields, rows, row_label):
+    """
+    Return the layout (label, size, stride) of a Float64MultiArray of ``rows`` rows of fields.
+
+    One row: [fields] (dim[0].label names the fields); more: [rows, fields]
+    (dim[0].label is row_label, dim[1].label names the fields), row-major.
+    """
+    n = len(fields)
+    named = (','.join(fields), n, n)
+    return (named,) if rows == 1 else ((row_label, rows, rows * n), named)
+
+
 def publish_rows(publisher, rows, n_fields, layout, writers, cdr):
     """
     Publish flat rows of n_fields values as one Float64MultiArray [steps, fields].

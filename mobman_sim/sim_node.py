@@ -63,6 +63,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
+from mobman_control.node_main import batch_layout
 from mobman_control.node_main import cdr_supported
 from mobman_control.node_main import CdrError
 from mobman_control.node_main import decode_float64_array
@@ -106,15 +107,8 @@ TRUTH_BATCH_MAX = 1000
 
 
 def truth_layout(rows):
-    """
-    Return the layout (label, size, stride) of a ~/ground_truth message of ``rows`` steps.
-
-    One row: [TRUTH_FIELDS] (dim[0].label names the fields); more:
-    [steps, TRUTH_FIELDS] (dim[1].label names them), row-major.
-    """
-    n = len(TRUTH_FIELDS)
-    fields = (','.join(TRUTH_FIELDS), n, n)
-    return (fields,) if rows == 1 else (('steps', rows, rows * n), fields)
+    """Return the layout (label, size, stride) of a ~/ground_truth message of ``rows`` steps."""
+    return batch_layout(TRUTH_FIELDS, rows, 'steps')
 
 
 def seconds_to_stamp(t, stamp):
