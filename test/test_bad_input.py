@@ -458,3 +458,54 @@ def test_sim_applies_only_finite_efforts_within_limits(sim, data):
     assert all(math.isfinite(v) for v in applied)
     assert all(abs(v) <= lim for v, lim in zip(applied, limits)), (applied, limits)
     assert all(abs(v) == min(abs(h), lim) for v, h, lim in zip(applied, sim._held, limits))
+
+
+# -- the raw (CDR) callbacks: corrupted bytes -------------------------------------------
+def _corrupt(data, draw):
+    """Return ``data`` with some bytes overwritten, cut short or extended (drawn)."""
+    b = bytearray(data)
+    for _ in range(draw(st.integers(0, 6))):
+        if b:
+            b[draw(st.integers(0, len(b) - 1))] = draw(st.integers(0, 255))
+    cut = draw(st.sampled_from([None, 0, 2, 8, len(b) // 2, len(b) - 1]))
+    if cut is not None:
+        b = b[:cut]
+    return bytes(b) + draw(st.binary(max_size=16))
+
+
+@EXAMPLES
+@given(data=st.data())
+def test_controller_raw_callbacks_take_corrupted_bytes(controller, readings, data):
+    """Bytes of the three state messages, corrupted: no exception, one safe answer at most."""
+    from rclpy.serialization import serialize_message
+    assert controller.cdr
+    ns = next_ns(controller)
+    raw = [serialize_message(m) for m in good_messages(readings, ns)]
+    which = data.draw(st.sets(st.integers(0, 2), min_size=1))
+    raw = [_corrupt(b, data.draw) if i in which else b for i, b in enumerate(raw)]
+    handlers = (controller._on_joint_states_cdr, controller._on_odom_cdr,
+                controller._on_wrench_cdr)
+    n = len(controller._cmd_pub.sent)
+    for i in data.draw(st.permutations([0, 1, 2])):
+        handlers[i](raw[i])
+    sent = controller._cmd_pub.sent[n:]
+    assert len(sent) <= 1                       # unreadable bytes are dropped, not answered
+    for tau in sent:
+        assert_within_limits(controller, tau)
+    assert_recovers(controller, readings)
+
+
+@settings(max_examples=100, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_sim_raw_command_takes_corrupted_bytes(sim, data):
+    """A corrupted effort command in CDR: refused or held, applied efforts finite and limited."""
+    from rclpy.serialization import serialize_message
+    assert sim.cdr
+    good = serialize_message(Float64MultiArray(data=[1.0, -1.0, 2.0, 0.5, 3.0]))
+    sim._on_command_cdr(_corrupt(good, data.draw))
+    sim._advance()
+    applied = sim.world.state().applied_efforts
+    limits = sim.world.effort_limits
+    assert all(math.isfinite(v) for v in applied)
+    assert all(abs(v) <= lim for v, lim in zip(applied, limits)), (applied, limits)
