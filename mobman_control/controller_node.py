@@ -47,6 +47,7 @@ from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.measurement import from_sensors
 from mobman_control.measurement import MeasurementError
+from mobman_control.measurement import sensor_reading_at_rest
 from mobman_control.node_main import batch_layout
 from mobman_control.node_main import cdr_supported
 from mobman_control.node_main import CdrError
@@ -68,6 +69,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import MultiArrayDimension
+from std_srvs.srv import Trigger
 
 JOINTS = ('wheel_left_joint', 'wheel_right_joint', 'arm_joint_1', 'arm_joint_2',
           'arm_joint_3')
@@ -203,6 +205,9 @@ class ControllerNode(Node):
         self._state_cdr = {}               # rows -> Float64ArrayCdr of that layout
         self._js_names = None
         self._js_index = None
+        self.force_offset = None           # sensor offset removed by ~/tare (3, N), or None
+        self._last_reading = None          # (q, raw sensor force) of the last cycle run
+        self.create_service(Trigger, '~/tare', self._on_tare)
 
         # Counters and status (also in the diagnostics).
         self.cycles = 0
@@ -365,6 +370,9 @@ class ControllerNode(Node):
         if reason is None:
             _, pose, twist = odom
             force = wrench[1]
+            offset = self.force_offset
+            if offset is not None:
+                force = (force[0] - offset[0], force[1] - offset[1], force[2] - offset[2])
             i, j, k = self._js_index
             pos, vel = js[1], js[2]
             arm_pos, arm_vel = (pos[i], pos[j], pos[k]), (vel[i], vel[j], vel[k])
@@ -383,6 +391,7 @@ class ControllerNode(Node):
                 reason, kind = str(exc), 'non_finite'
         if reason is None:
             self._law_ns = ns
+            self._last_reading = (meas.q, wrench[1])
             tau, reason, kind = self._run_law(meas)
         if reason is not None:
             self.refused[kind] += 1
@@ -396,6 +405,31 @@ class ControllerNode(Node):
         if self._publish_state:
             self._publish_telemetry(meas, tau)
         self._set_status(_OK, 'ok')
+
+    def _on_tare(self, request, response):
+        """
+        Take the sensor's offset from the last state: call with the tool at rest, off the surface.
+
+        The offset is the last raw reading minus what the sensor should read
+        there (the tool's weight in the sensor frame); it is removed from every
+        later reading, until the next tare.
+        """
+        if self._last_reading is None:
+            response.success = False
+            response.message = 'no state used yet: tare needs one (tool at rest, off the surface)'
+            return response
+        q, raw = self._last_reading
+        offset = [r - e for r, e in zip(raw, sensor_reading_at_rest(q, self.tool_mass).tolist())]
+        if not all(math.isfinite(v) for v in offset):
+            response.success = False
+            response.message = f'offset {offset!r} is not finite: not taken'
+            return response
+        self.force_offset = tuple(offset)
+        response.success = True
+        response.message = ('sensor offset taken (N, sensor frame): '
+                            + ', '.join(f'{v:.4f}' for v in offset))
+        self.get_logger().info(response.message)
+        return response
 
     def _now_ns(self):
         """Return the node clock's time in ns (what get_clock().now() holds, without it)."""

@@ -60,6 +60,17 @@ def contact_force_world(q, sensor_force, tool_mass):
     return rot @ np.asarray(sensor_force, dtype=float) - tool_mass * GRAVITY
 
 
+def sensor_reading_at_rest(q, tool_mass):
+    """
+    Return what the sensor reads with the tool at rest and out of contact (3, N).
+
+    The inverse of contact_force_world for zero contact force:
+    F_sensor = R^T m_tool g. A reading minus this is the sensor's offset.
+    """
+    rot = sensor_rotation(q)
+    return rot.T @ (tool_mass * GRAVITY)
+
+
 _array = np.array
 _new_object = object.__new__
 _set_attribute = object.__setattr__

@@ -667,3 +667,30 @@ def test_node_parameters_are_described_ranged_and_documented(tmp_path):
         finally:
             for node in nodes.values():
                 node.destroy_node()
+
+
+def test_tare_removes_a_sensor_offset(controller_graph, readings):
+    """~/tare with the tool off the surface: a biased reading then gives zero contact force."""
+    from mobman_control.measurement import sensor_reading_at_rest
+    from std_srvs.srv import Trigger
+    executor, controller, probe = controller_graph
+    assert '/controller/tare' in dict(controller.get_service_names_and_types())
+    refused = controller._on_tare(Trigger.Request(), Trigger.Response())
+    assert not refused.success and 'no state' in refused.message
+    q = [readings.base_pose[0], readings.base_pose[1], 0.0, *readings.joint_positions[2:]]
+    q[2] = 2.0 * math.atan2(readings.base_pose[5], readings.base_pose[6]) - 0.5 * math.pi
+    bias = (0.4, -0.3, 2.0)
+    at_rest = sensor_reading_at_rest(q, controller.tool_mass).tolist()
+    biased = readings.__class__(**{**readings.__dict__, 'wrench_force': tuple(
+        a + b for a, b in zip(at_rest, bias))})
+    send_and_wait(executor, probe, biased)
+    assert controller.law.telemetry.force > 1.9        # the bias reads as contact
+    done = controller._on_tare(Trigger.Request(), Trigger.Response())
+    assert done.success, done.message
+    assert all(abs(o - b) < 1e-9 for o, b in zip(controller.force_offset, bias))
+    send_and_wait(executor, probe, biased)
+    assert controller.law.telemetry.force < 1e-9       # offset gone: no contact
+    pressed = readings.__class__(**{**readings.__dict__, 'wrench_force': tuple(
+        a + b + c for a, b, c in zip(at_rest, bias, (0.0, 0.0, 5.0)))})
+    send_and_wait(executor, probe, pressed)
+    assert abs(controller.law.telemetry.force - 5.0) < 1e-6   # a real force still reads
