@@ -71,6 +71,18 @@ def executor_with(context, *nodes):
         executor.shutdown(timeout_sec=1.0)
 
 
+@contextlib.contextmanager
+def controller_and_client(domain, client_name):
+    """Yield (executor, controller, client): a ControllerNode and a plain node on domain."""
+    from mobman_control.controller_node import ControllerNode
+    from rclpy.node import Node
+    with ros_context(domain) as context:
+        controller = ControllerNode(context=context)
+        client = Node(client_name, context=context)
+        with executor_with(context, controller, client) as executor:
+            yield executor, controller, client
+
+
 def spin_until(executor, predicate, timeout=5.0, step=0.01):
     """Spin until ``predicate()`` is true; return it (False on timeout)."""
     deadline = time.monotonic() + timeout

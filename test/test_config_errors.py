@@ -29,7 +29,6 @@ from hypothesis import given
 from hypothesis import HealthCheck
 from hypothesis import settings
 from hypothesis import strategies as st
-from mobman_control.controller_node import ControllerNode
 from mobman_control.params import ConfigError
 from mobman_control.params import load_config
 from mobman_control.params import make_config
@@ -44,11 +43,9 @@ from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import paper_scenario_path
 from mobman_sim.scenario import ScenarioError
 import pytest
-from rclpy.node import Node
+from ros_fixtures import controller_and_client
 from ros_fixtures import domain_id
-from ros_fixtures import executor_with
 from ros_fixtures import get_parameters
-from ros_fixtures import ros_context
 from ros_fixtures import set_parameters
 import yaml
 
@@ -322,11 +319,8 @@ def test_sweep_case_contents_are_checked_at_load(tmp_path, text, key):
 @pytest.fixture(scope='module')
 def graph():
     """Yield (executor, controller, client) on a domain of this module."""
-    with ros_context(domain_id(22)) as context:
-        controller = ControllerNode(context=context)
-        client = Node('config_errors_client', context=context)
-        with executor_with(context, controller, client) as executor:
-            yield executor, controller, client
+    with controller_and_client(domain_id(22), 'config_errors_client') as graph:
+        yield graph
 
 
 def ros_form(value):

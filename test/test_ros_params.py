@@ -31,9 +31,8 @@ from mobman_control.ros_params import parameter_table
 from mobman_control.ros_params import read_values
 import pytest
 from rcl_interfaces.msg import ParameterType
-from rclpy.node import Node
+from ros_fixtures import controller_and_client
 from ros_fixtures import domain_id
-from ros_fixtures import executor_with
 from ros_fixtures import get_parameters
 from ros_fixtures import ros_context
 from ros_fixtures import set_parameters
@@ -46,11 +45,8 @@ CONFIG = package_file('config', 'controller.yaml')
 @pytest.fixture(scope='module')
 def graph():
     """Yield (executor, controller, client) on a domain of this module."""
-    with ros_context(domain_id(1)) as context:
-        controller = ControllerNode(context=context)
-        client = Node('param_client', context=context)
-        with executor_with(context, controller, client) as executor:
-            yield executor, controller, client
+    with controller_and_client(domain_id(1), 'param_client') as graph:
+        yield graph
 
 
 def test_descriptors_follow_the_schema():
