@@ -24,11 +24,13 @@ No inertia parameter is used anywhere.
 
 from dataclasses import dataclass
 import math
+from operator import attrgetter
 
 import numpy as np
 
 from . import kinematics as kin
 from .chained import base_terms
+from .law_state import LawState
 from .measurement import MeasurementError
 from .params import Config
 
@@ -120,6 +122,12 @@ def implausible(t, q, q_dot, force):
     return None
 
 
+def _state_field(name, doc):
+    """Return a property that reads and writes the field name of the law's state."""
+    return property(attrgetter('state.' + name),
+                    lambda law, value: setattr(law.state, name, value), doc=doc)
+
+
 def _floats(v):
     """Return the entries of an array (or any sequence) as a list of floats."""
     return v.tolist() if type(v) is np.ndarray else [float(e) for e in v]
@@ -142,32 +150,28 @@ class ForceMotionLaw:
         self.reference = reference
         self.dt = float(dt)
         self.config = config
-        self._q_dot_prev = None      # for the differenced q_ddot of the paper variant
         self.reset()
 
     # -- state -----------------------------------------------------------------
     def reset(self):
         """Set every integrator and estimate to its initial value."""
-        cfg = self.config
-        self.eta = 0.0                          # (28)
-        self.mu = np.zeros(4)                   # mu_dot = u~1, (30)
-        self.vartheta = np.zeros(5)             # (29), base entries stay 0
-        self.force_integral = 0.0
-        self.out_of_contact = 0.0               # time below contact_threshold (s)
-        self.force_filtered = None              # low-passed contact force (3), if filtering
-        self.c_hat = np.array(cfg.c_hat_initial, dtype=float)   # (43)
-        self.w_hat = np.full(2, cfg.surface_initial)             # W_hat = [a, a]
-        self.omega_hat = 0.0                    # (42)
-        self.t_prev = None
-        self._l_row = None                      # last row of the previous L (16)
-        self._jcal_prev = None                  # the one nonzero entry of the previous Jcal
-        self.saturated = False
-        self.arm_saturated = False
+        self.state = LawState.initial(self._config)
         self.telemetry = Telemetry()
         # Telemetry arrays are views of one buffer, rewritten in place each step.
         self._tel_buf = buf = np.zeros(32)
         self._tel_views = (buf[0:3], buf[3:5], buf[5:7], buf[7:12], buf[12:17],
                            buf[17:22], buf[22:27], buf[27:32])
+
+    eta = _state_field('eta', 'Return eta of (28).')
+    mu = _state_field('mu', 'Return mu of (30) (4), the integral of u~.')
+    vartheta = _state_field('vartheta', 'Return vartheta of (29) (5).')
+    force_integral = _state_field('force_integral', 'Return the integral of e_lambda (N s).')
+    out_of_contact = _state_field('out_of_contact', 'Return the time out of contact (s).')
+    force_filtered = _state_field('force_filtered', 'Return the low-passed force, or None.')
+    c_hat = _state_field('c_hat', 'Return c_hat of (43) (5).')
+    w_hat = _state_field('w_hat', 'Return the surface estimate W_hat (2).')
+    omega_hat = _state_field('omega_hat', 'Return omega_hat of (42).')
+    t_prev = _state_field('t_prev', 'Return the time of the last step, or None.')
 
     @property
     def config(self):
@@ -186,37 +190,40 @@ class ForceMotionLaw:
     @property
     def alpha_hat(self):
         """Return the surface estimate as the paper's alpha (mean of W_hat)."""
-        return float(0.5 * (self.w_hat[0] + self.w_hat[1]))
+        w_hat = self.state.w_hat
+        return float(0.5 * (w_hat[0] + w_hat[1]))
 
     @property
     def l_prev(self):
         """Return L of (16) of the last step (5x4), or None before the first."""
-        if self._l_row is None:
+        row = self.state.l_row_prev
+        if row is None:
             return None
         lmat = np.zeros((5, 4))
         lmat[:4, :4] = np.eye(4)
-        lmat[4, :] = self._l_row
+        lmat[4, :] = row
         return lmat
 
     @l_prev.setter
     def l_prev(self, lmat):
-        self._l_row = None if lmat is None else tuple(float(v) for v in lmat[4])
+        self.state.l_row_prev = None if lmat is None else tuple(float(v) for v in lmat[4])
 
     @property
     def jcal_prev(self):
         """Return Jcal of (19) of the last step (5), or None before the first."""
-        if self._jcal_prev is None:
+        jcal4 = self.state.jcal4_prev
+        if jcal4 is None:
             return None
-        return np.array([0.0, 0.0, 0.0, 0.0, self._jcal_prev])
+        return np.array([0.0, 0.0, 0.0, 0.0, jcal4])
 
     @jcal_prev.setter
     def jcal_prev(self, jcal):
-        self._jcal_prev = None if jcal is None else float(jcal[4])
+        self.state.jcal4_prev = None if jcal is None else float(jcal[4])
 
     # -- the law ---------------------------------------------------------------
     def step(self, meas):
         """Return the five efforts [tau_l, tau_r, tau_1, tau_2, tau_3] for meas."""
-        p, g, ref = self._p, self.geometry, self.reference
+        p, g, ref, st = self._p, self.geometry, self.reference, self.state
         t = meas.t
         x, y, th, th1, th2, th3 = _floats(meas.q)
         q_dot = _floats(meas.q_dot)
@@ -225,11 +232,11 @@ class ForceMotionLaw:
         why = implausible(t, (x, y, th, th1, th2, th3), q_dot, (fx, fy, fz))
         if why is not None:
             raise MeasurementError('implausible measurement, refused: ' + why)
-        if self.t_prev is None:
+        if st.t_prev is None:
             h = self.dt
         else:
-            h = _clip(t - self.t_prev, 0.0, 10.0 * self.dt)
-        self.t_prev = t
+            h = _clip(t - st.t_prev, 0.0, 10.0 * self.dt)
+        st.t_prev = t
         fc = p.force_filter_cutoff
         if fc > 0.0:
             fx, fy, fz = self._filter_force(fx, fy, fz, 1.0 - math.exp(-_TWO_PI * fc * h))
@@ -244,7 +251,7 @@ class ForceMotionLaw:
         zeta_d, (ud1, ud2) = ref.zeta(t)
         k2, k3 = p.k2, p.k3
         e1, e2, e3, s3, a11, eta_dot, u1r, u2r = base_terms(           # (28), (39)
-            th, zeta2, z3, zeta_d[0], zeta_d[1], zeta_d[2], ud1, ud2, self.eta,
+            th, zeta2, z3, zeta_d[0], zeta_d[1], zeta_d[2], ud1, ud2, st.eta,
             p.k0, p.k1, k2, k3)
         if p.bound_references:
             u1r, u2r = self._bound_base_reference(zeta2, u1r, u2r)
@@ -253,7 +260,7 @@ class ForceMotionLaw:
         ea1, ea2 = th1 - ref.theta1, th2 - ref.theta2                  # q_a1 - q_a1d
         uad1, uad2 = -ka1 * ea1, -ka2 * ea2                            # u_ad^1 (28)
         ut0, ut1, ut2, ut3 = u0 - u1r, u1 - u2r, u2 - uad1, u3 - uad2  # u~ = u^1 - u_d^1
-        mu0, mu1, mu2, mu3 = self.mu.tolist()
+        mu0, mu1, mu2, mu3 = st.mu.tolist()
         ur0, ur1, ur2, ur3 = u1r, u2r, uad1 - ku1 * mu2, uad2 - ku2 * mu3   # u_r (30)
         r0, r1, r2, r3 = ut0, ut1, ut2 + ku1 * mu2, ut3 + ku2 * mu3         # r (30)
 
@@ -273,7 +280,7 @@ class ForceMotionLaw:
             x, y, c, s, zeta2, ca, sa, c2, s2, th3, g)
         jz00, jz01, jz02, jz03, jz04 = jz0                             # J_zeta rows 0, 1;
         jz10, jz11, jz12, jz13, jz14 = jz1                             # row 2 = [0 0 0 jz23 jz24]
-        w1, w2 = self.w_hat.tolist()
+        w1, w2 = st.w_hat.tolist()
         gx, gy = 2.0 * w1 * cx, 2.0 * w2 * cy                          # grad = [gx, gy, 1]
         grad_norm = math.sqrt(gx * gx + gy * gy + 1.0)
         n0, n1, n2 = gx / grad_norm, gy / grad_norm, 1.0 / grad_norm   # rho_hat (S W + C v)
@@ -288,22 +295,22 @@ class ForceMotionLaw:
         # L = [I4; l] of (16): the identity on u^1 and one row l = -J2_1 / J2_a2
         l0, l1, l2, l3 = -j2_0 / j2a2, -j2_1 / j2a2, -j2_2 / j2a2, -j2_3 / j2a2
         jcal = -1.0 / j2a2                                             # Jcal = [0 0 0 0 jcal] (19)
-        prev = self._l_row
+        prev = st.l_row_prev
         if prev is None or not h > 0.0:
             ld0 = ld1 = ld2 = ld3 = 0.0                                # L_dot: its last row
             jcal_dot = 0.0
         else:
             ld0, ld1 = (l0 - prev[0]) / h, (l1 - prev[1]) / h
             ld2, ld3 = (l2 - prev[2]) / h, (l3 - prev[3]) / h
-            jcal_dot = (jcal - self._jcal_prev) / h
-        self._l_row, self._jcal_prev = (l0, l1, l2, l3), jcal
+            jcal_dot = (jcal - st.jcal4_prev) / h
+        st.l_row_prev, st.jcal4_prev = (l0, l1, l2, l3), jcal
 
         # Force: lambda_h, e_lambda, the filter (29).
         lam = math.sqrt(fx * fx + fy * fy + fz * fz)
         e_lam = lam - ref.force
         in_contact = lam > p.contact_threshold
         kv = p.k_vartheta                                     # K_vartheta = diag(0, 0, kv, kv, kv)
-        vt0, vt1, vt2, vt3, vt4 = self.vartheta.tolist()
+        vt0, vt1, vt2, vt3, vt4 = st.vartheta.tolist()
         vd2 = -kv * vt2 - kv * j2_2 * e_lam                              # (29)
         vd3 = -kv * vt3 - kv * j2_3 * e_lam
         vd4 = -kv * vt4 - kv * j2_4 * e_lam
@@ -342,7 +349,7 @@ class ForceMotionLaw:
         decay = 1.0 / (1.0 + t) ** 2
         rho = decay + (p.decay_floor if p.adaptive_projection else 0.0)
         leak = decay + (p.leak_floor if p.adaptive_projection else 0.0)
-        c_hat = self.c_hat.tolist()
+        c_hat = st.c_hat.tolist()
         weight = 0.0                                                   # sum_i of (38), NOTES 2
         c_hat_dot = [0.0] * 5
         ys = (y1, y2, y3, 1.0, 1.0)
@@ -363,7 +370,7 @@ class ForceMotionLaw:
         omega_hat_dot = 0.5 * sig_norm * j_zeta_norm * s_phi_norm ** 2  # (42)
         if p.use_tau_h:
             w = p.sat_width
-            gain = 0.5 * j_zeta_norm * (s_phi_norm ** 2 * self.omega_hat + 1.0
+            gain = 0.5 * j_zeta_norm * (s_phi_norm ** 2 * st.omega_hat + 1.0
                                         + (ef0 * ef0 + ef1 * ef1 + ef2 * ef2))
             nz = n2 - 1.0                                              # dJ2^: vs nominal plane
             d_j2 = (n0 * jz00 + n1 * jz10, n0 * jz01 + n1 * jz11, n0 * jz02 + n1 * jz12,
@@ -388,12 +395,12 @@ class ForceMotionLaw:
         # The control (38) in the coordinates of u, then tau = B2^-1 (...).
         normal_cmd = -ref.force + p.k_lambda * e_lam
         if p.force_integral:
-            normal_cmd += p.k_force_integral * self.force_integral
+            normal_cmd += p.k_force_integral * st.force_integral
         # Contact-loss mode: out of contact for longer than contact_loss_delay,
         # the normal channel pushes with lambda_d alone and brakes the tip's
         # speed along the estimated normal, J2 u, to -approach_speed.
-        self.out_of_contact = 0.0 if in_contact else self.out_of_contact + h
-        approaching = p.contact_loss_mode and self.out_of_contact > p.contact_loss_delay
+        st.out_of_contact = 0.0 if in_contact else st.out_of_contact + h
+        approaching = p.contact_loss_mode and st.out_of_contact > p.contact_loss_delay
         if approaching:
             v_n = j2_0 * u0 + j2_1 * u1 + j2_2 * u2 + j2_3 * u3 + j2_4 * u4
             normal_cmd = -ref.force - p.approach_gain * (v_n + p.approach_speed)
@@ -416,19 +423,19 @@ class ForceMotionLaw:
 
         # Advance the states (explicit Euler over the measured period).
         aw = p.saturate_efforts            # anti-windup switch
-        eta = self.eta + h * eta_dot
+        eta = st.eta + h * eta_dot
         if p.bound_references:
             eta = _clip(eta, -p.eta_max, p.eta_max)
-        self.eta = eta
+        st.eta = eta
         if not (aw and arm_sat):
-            mu = self.mu
+            mu = st.mu
             mu[0], mu[1], mu[2], mu[3] = mu0 + h * ut0, mu1 + h * ut1, mu2 + h * ut2, mu3 + h * ut3
-        vt = self.vartheta
+        vt = st.vartheta
         if not approaching:                # (29) holds while re-approaching
             vt[2], vt[3], vt[4] = vt2 + h * vd2, vt3 + h * vd3, vt4 + h * vd4
         if p.force_integral and in_contact and not (aw and abs(tau_unsat[4]) >
                                                     p.effort_limits[4]):
-            self.force_integral += h * e_lam
+            st.force_integral += h * e_lam
         clamp_growth = aw and saturated
         project = p.adaptive_projection
         c_min, c_max = p.c_hat_min, p.c_hat_max
@@ -442,16 +449,16 @@ class ForceMotionLaw:
             c_hat[i] = c_i
         w1 += h * wd1
         w2 += h * wd2
-        omega_hat = self.omega_hat + h * omega_hat_dot
+        omega_hat = st.omega_hat + h * omega_hat_dot
         if project:
             lo, hi = p.surface_bounds
             w1, w2 = _clip(w1, lo, hi), _clip(w2, lo, hi)
             if omega_hat > p.omega_hat_max:
                 omega_hat = p.omega_hat_max
-        ch, wh = self.c_hat, self.w_hat
+        ch, wh = st.c_hat, st.w_hat
         ch[0], ch[1], ch[2], ch[3], ch[4] = c_hat
         wh[0], wh[1] = w1, w2
-        self.omega_hat = omega_hat
+        st.omega_hat = omega_hat
 
         tel = self.telemetry
         self._tel_buf[:] = (e1, e2, e3, ea1, ea2, w1, w2, *c_hat, *tau_unsat,
@@ -556,17 +563,19 @@ class ForceMotionLaw:
         The exact step of a first-order lag over the measured period h, so the
         cutoff holds at any rate; the first call starts from the measurement.
         """
-        prev = self.force_filtered
+        st = self.state
+        prev = st.force_filtered
         if prev is not None:
             px, py, pz = prev
             fx, fy, fz = px + a * (fx - px), py + a * (fy - py), pz + a * (fz - pz)
-        self.force_filtered = (fx, fy, fz)
+        st.force_filtered = (fx, fy, fz)
         return fx, fy, fz
 
     def _q_ddot_norm(self, q_dot, h):
         """Return |q_dot - q_dot of the previous call| / h (0 on the first call)."""
-        prev = self._q_dot_prev
-        self._q_dot_prev = list(q_dot)
+        st = self.state
+        prev = st.q_dot_prev
+        st.q_dot_prev = list(q_dot)
         if prev is None or h <= 0.0:
             return 0.0
         return math.sqrt(sum(((a - b) / h) ** 2 for a, b in zip(q_dot, prev)))

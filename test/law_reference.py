@@ -21,8 +21,12 @@ mobman_control/kinematics.py and mobman_control/chained.py it calls copied
 in above it, also verbatim, so that the oracle does not move when those
 modules change. The code is unchanged; only the imports differ (``kin``
 names this module itself), three docstrings are laid out for pep257 and one
-unused local carries a noqa mark. Do not edit or optimise this file: it is
-the NumPy implementation the fast law must agree with to float noise.
+unused local carries a noqa mark. One fix was made since: reset() forgets the
+previous q_dot of the differenced acceleration (the paper variant's ||q_ddot||)
+as the law's reset() now does; before, the first step after a reset
+differenced against the q_dot of before the reset. Do not otherwise edit or
+optimise this file: it is the NumPy implementation the fast law must agree
+with to float noise.
 """
 
 from dataclasses import dataclass
@@ -241,6 +245,7 @@ class ForceMotionLaw:
         self.saturated = False
         self.arm_saturated = False
         self.telemetry = Telemetry()
+        self._q_dot_prev = None      # added later: reset() forgot the previous q_dot
 
     def set_config(self, config: Config):
         """Take new gains at the next step; states are kept."""
