@@ -43,8 +43,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'sim = mobman_sim.sim_node:main',
-            'controller = mobman_control.controller_node:main',
+            'sim = mobman_ros.sim_node:main',
+            'controller = mobman_ros.controller_node:main',
             'mobman-experiment = mobman_experiment.cli:main',
             'mobman-demo = mobman_experiment.demo:main',
             'mobman-bench = mobman_experiment.bench:main',

@@ -1,5 +1,7 @@
-# Gains and options of the default law (every fix on). Generated from
-# mobman_control/params.py; docs/theory.md gives the reasons.
+# Gains and options of the default law (every fix on), and the
+# controller node's own parameters. Generated from
+# mobman_control/params.py (python -m mobman_control.params_docs);
+# docs/theory.md gives the reasons.
 controller:
   ros__parameters:
     # eta filter rate k0 (1/s) of (28)
@@ -84,3 +86,21 @@ controller:
     contact_loss_mode: true
     # project W_hat, omega_hat and c_hat to their bounds, floor the leakage and boundary layer
     adaptive_projection: true
+    # scenario YAML: the robot lengths, tool mass, desired motion and dt the law uses; '' is the package's config/scenarios/paper.yaml
+    scenario: ''
+    # joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: commands are published in this order, joint states are matched by these names
+    joints: ['wheel_left_joint', 'wheel_right_joint', 'arm_joint_1', 'arm_joint_2', 'arm_joint_3']
+    # frame_id a wrench must carry; any other frame is refused
+    sensor_frame: 'tip_ft_sensor'
+    # frame_id odometry must carry (the frame of the desired path)
+    odom_frame: 'odom'
+    # child_frame_id odometry must carry (the axle-centre frame its twist is given in)
+    base_frame: 'base_link'
+    # a paired state older than this (s, node clock) is refused; with none for this long, zero efforts are published
+    state_timeout: 0.1
+    # publish ~/state (tracking errors and estimates) every cycle
+    publish_state: true
+    # rows of ~/state per message: 1 sends each cycle as it is computed (layout [fields]); n > 1 sends n cycles at once (layout [cycles, fields]), n times fewer messages, none left out
+    state_batch: 1
+    # how messages are written and read: cdr (serialised bytes with the package's codec), messages (rclpy message objects) or auto (cdr if its start-up self-check passes)
+    wire_format: 'auto'

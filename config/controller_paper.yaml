@@ -1,5 +1,6 @@
 # The law as printed (variant "paper"): every fix off, the paper's gains.
 # K_u1, the saturation width and the surface scaling are not in the paper.
+# Generated from mobman_control/params.py (python -m mobman_control.params_docs).
 controller:
   ros__parameters:
     # eta filter rate k0 (1/s) of (28)

@@ -13,13 +13,23 @@
 # limitations under the License.
 
 """
-The controller's gains and options: one schema, declared once.
+Every parameter of the package: one schema, declared once.
 
-Each entry of ``SCHEMA`` gives a name, a type, a default (the default
-variant's value), a range, a description and whether it may change while
-the controller runs. The same entries validate the YAML file, build the ROS
-ParameterDescriptors of the controller node, check ``ros2 param set`` and
-make the parameter table of the docs. No ROS import here.
+Each entry of ``SCHEMA`` gives a name, a scope, a type, a default (the
+default variant's value), a range or a set of choices, a description and
+whether it may change while the node runs. The scope says whose parameter it
+is:
+
+* ``law``: a gain or option of the force/motion law (a :class:`Config`),
+  declared by the controller node;
+* ``controller``: the controller node's own (topics, frames, timeouts);
+* ``sim``: the simulator node's.
+
+The same entries validate the YAML files (``load_config``,
+``load_parameters``), build the ROS ParameterDescriptors the nodes declare
+(``mobman_ros.parameters``), check ``ros2 param set``, generate the shipped
+YAML (``to_yaml``) and make the parameter tables of the docs. No ROS import
+here.
 """
 
 from dataclasses import dataclass
@@ -32,9 +42,15 @@ class ConfigError(ValueError):
     """A controller configuration value or file is invalid; names the key."""
 
 
+SCOPES = ('law', 'controller', 'sim')
+
+#: The scopes each node declares.
+NODE_SCOPES = {'controller': ('law', 'controller'), 'sim': ('sim',)}
+
+
 @dataclass(frozen=True)
 class Spec:
-    """One parameter: type is 'double', 'double[N]', 'bool' or 'int'."""
+    """One parameter: type is 'double', 'double[N]', 'bool', 'int', 'string' or 'string[N]'."""
 
     name: str
     type: str  # noqa: A003 - the schema's field name, as in ROS parameter descriptors
@@ -44,16 +60,23 @@ class Spec:
     description: str = ''
     live: bool = True
     paper: object = None   # the value of the printed paper (variant 'paper')
+    scope: str = 'law'
+    choices: tuple = ()    # the allowed values of a 'string', if only some are
 
     @property
     def size(self):
-        """Array length for 'double[N]', else None."""
-        if self.type.startswith('double['):
-            return int(self.type[7:-1])
+        """Array length for 'double[N]' and 'string[N]', else None."""
+        if self.type.endswith(']'):
+            return int(self.type[self.type.index('[') + 1:-1])
         return None
 
+    @property
+    def element(self):
+        """Return the type of one value: 'double', 'bool', 'int' or 'string'."""
+        return self.type.split('[')[0]
 
-SCHEMA = (
+
+SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
     # Kinematic loop of the chained form, (28) and the eta filter.
     Spec('k0', 'double', 5.0, 1e-6, 1e4, 'eta filter rate k0 (1/s) of (28)', paper=30.0),
     Spec('k1', 'double', 6.0, 1e-6, 1e4, 'heading error gain k1 of (28)', paper=200.0),
@@ -158,7 +181,87 @@ SCHEMA = (
          'leakage and boundary layer', paper=False),
 )
 
-SPECS = {s.name: s for s in SCHEMA}
+_JOINTS = ('wheel_left_joint', 'wheel_right_joint', 'arm_joint_1', 'arm_joint_2',
+           'arm_joint_3')
+_WIRE = ('auto', 'cdr', 'messages')
+_WIRE_TEXT = ('how messages are written and read: cdr (serialised bytes with the '
+              "package's codec), messages (rclpy message objects) or auto (cdr if its "
+              'start-up self-check passes)')
+_SCENARIO_TEXT = "; '' is the package's config/scenarios/paper.yaml"
+
+
+def _node(scope, name, type_, default, description, lo=-math.inf, hi=math.inf, live=False,
+          choices=()):
+    return Spec(name, type_, default, lo, hi, description, live=live, scope=scope,
+                choices=choices)
+
+
+NODE_SCHEMA = (
+    _node('controller', 'scenario', 'string', '',
+          'scenario YAML: the robot lengths, tool mass, desired motion and dt the law uses'
+          + _SCENARIO_TEXT),
+    _node('controller', 'joints', 'string[5]', _JOINTS,
+          'joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: '
+          'commands are published in this order, joint states are matched by these names'),
+    _node('controller', 'sensor_frame', 'string', 'tip_ft_sensor',
+          'frame_id a wrench must carry; any other frame is refused'),
+    _node('controller', 'odom_frame', 'string', 'odom',
+          'frame_id odometry must carry (the frame of the desired path)'),
+    _node('controller', 'base_frame', 'string', 'base_link',
+          'child_frame_id odometry must carry (the axle-centre frame its twist is given in)'),
+    _node('controller', 'state_timeout', 'double', 0.1,
+          'a paired state older than this (s, node clock) is refused; with none for this '
+          'long, zero efforts are published', 0.001, 10.0, live=True),
+    _node('controller', 'publish_state', 'bool', True,
+          'publish ~/state (tracking errors and estimates) every cycle'),
+    _node('controller', 'state_batch', 'int', 1,
+          'rows of ~/state per message: 1 sends each cycle as it is computed (layout '
+          '[fields]); n > 1 sends n cycles at once (layout [cycles, fields]), n times fewer '
+          'messages, none left out', 1, 1000),
+    _node('controller', 'wire_format', 'string', 'auto', _WIRE_TEXT, choices=_WIRE),
+    _node('sim', 'scenario', 'string', '', 'scenario YAML file' + _SCENARIO_TEXT),
+    _node('sim', 'mode', 'string', 'lockstep',
+          'lockstep: one physics step per command for the state just published; realtime: '
+          'step on a wall-clock timer at dt', choices=('lockstep', 'realtime')),
+    _node('sim', 'command_timeout', 'double', 0.05,
+          'hold the last valid command at most this long (sim s), then zero efforts; 0 '
+          'holds it forever', 0.0, 60.0, live=True),
+    _node('sim', 'lockstep_timeout', 'double', 1.0,
+          'lockstep: step without a command after waiting this long (wall s); 0 waits '
+          'forever', 0.0, 3600.0, live=True),
+    _node('sim', 'joints', 'string[5]', _JOINTS,
+          'joint names in the order of the values of ~/effort_commands'),
+    _node('sim', 'odom_frame', 'string', 'odom', 'frame_id of ~/odom'),
+    _node('sim', 'base_frame', 'string', 'base_link',
+          'child_frame_id of ~/odom (the axle-centre frame, x forward)'),
+    _node('sim', 'sensor_frame', 'string', 'tip_ft_sensor', 'frame_id of ~/wrench'),
+    _node('sim', 'publish_ground_truth', 'bool', False,
+          'publish ~/ground_truth (what only the simulator knows) each step; lockstep then '
+          'also waits for its subscriber'),
+    _node('sim', 'clock_period', 'double', 0.0,
+          'publish /clock when sim time has advanced at least this much (s) since the last '
+          'one, and whenever it goes back; 0 publishes every step. Keep it well under the '
+          "controller's state_timeout", 0.0, 1.0),
+    _node('sim', 'ground_truth_batch', 'int', 1,
+          'steps of ~/ground_truth per message: 1 sends each step (layout [fields]); n > 1 '
+          'sends n steps at once (layout [steps, fields]), none left out', 1, 1000),
+    _node('sim', 'faults', 'string', '',
+          'fault injection: a YAML mapping of mobman_sim.sensor_faults.Faults keys, e.g. '
+          "'{force_noise_std: 0.5, state_loss: 0.2}'; '' none"),
+    _node('sim', 'wire_format', 'string', 'auto', _WIRE_TEXT, choices=_WIRE),
+)
+
+LAW_SCHEMA = SCHEMA
+SCHEMA = LAW_SCHEMA + NODE_SCHEMA
+
+#: The law's entries by name (the fields of a Config).
+SPECS = {s.name: s for s in LAW_SCHEMA}
+
+
+def node_schema(node):
+    """Return the entries the node 'controller' or 'sim' declares, in schema order."""
+    scopes = NODE_SCOPES[node]
+    return tuple(s for s in SCHEMA if s.scope in scopes)
 
 
 def _check(spec, value):
@@ -168,6 +271,8 @@ def _check(spec, value):
         if not isinstance(value, bool):
             raise ConfigError(f'{name}: expected true or false, got {value!r}')
         return value
+    if spec.element == 'string':
+        return _check_strings(spec, value)
     if spec.type == 'int':
         if isinstance(value, bool) or not isinstance(value, int):
             raise ConfigError(f'{name}: expected an integer, got {value!r}')
@@ -191,6 +296,30 @@ def _check(spec, value):
     if spec.type == 'int':
         return value
     return items[0] if spec.size is None else items
+
+
+def _check_strings(spec, value):
+    name = spec.name
+    if spec.size is None:
+        if not isinstance(value, str):
+            raise ConfigError(f'{name}: expected a string, got {value!r}')
+        if spec.choices and value not in spec.choices:
+            raise ConfigError(f'{name}: expected one of {", ".join(spec.choices)}, '
+                              f'got {value!r}')
+        return value
+    if isinstance(value, (str, bytes)) or not hasattr(value, '__len__') or \
+            not all(isinstance(v, str) for v in value):
+        raise ConfigError(f'{name}: expected a list of {spec.size} strings, got {value!r}')
+    if len(value) != spec.size:
+        raise ConfigError(f'{name}: expected {spec.size} names, got {len(value)}')
+    if len(set(value)) != len(value):
+        raise ConfigError(f'{name}: expected {spec.size} distinct names, got {list(value)!r}')
+    return tuple(value)
+
+
+def check_value(spec, value):
+    """Return value converted to the spec's type, or raise ConfigError naming the key."""
+    return _check(spec, value)
 
 
 def cross_check(values):
@@ -235,17 +364,17 @@ class Config:
     @property
     def variant(self):
         """Return 'paper' if every fix is off and gains are as printed, else 'default'/'custom'."""
-        if all(self._values[s.name] == _as_type(s, s.paper) for s in SCHEMA
+        if all(self._values[s.name] == _as_type(s, s.paper) for s in LAW_SCHEMA
                if s.paper is not None):
             return 'paper'
-        if all(self._values[s.name] == _as_type(s, s.default) for s in SCHEMA):
+        if all(self._values[s.name] == _as_type(s, s.default) for s in LAW_SCHEMA):
             return 'default'
         return 'custom'
 
 
 def _as_type(spec, value):
     if spec.size is not None:
-        return tuple(float(v) for v in value)
+        return tuple(value) if spec.element == 'string' else tuple(float(v) for v in value)
     if spec.type == 'double':
         return float(value)
     return value
@@ -258,7 +387,7 @@ def make_config(values=None):
     if unknown:
         raise ConfigError(f'unknown parameter(s): {", ".join(unknown)}')
     out = {}
-    for spec in SCHEMA:
+    for spec in LAW_SCHEMA:
         out[spec.name] = _check(spec, values.get(spec.name, spec.default))
     cross_check(out)
     return Config(out)
@@ -266,7 +395,7 @@ def make_config(values=None):
 
 def paper_values():
     """Return the parameter values of the printed law (variant 'paper')."""
-    return {s.name: s.paper if s.paper is not None else s.default for s in SCHEMA}
+    return {s.name: s.paper if s.paper is not None else s.default for s in LAW_SCHEMA}
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -283,13 +412,13 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-def load_config(path, node_name='controller', overrides=None):
-    """
-    Load a controller YAML in the ros__parameters layout, validated once.
+#: Parameters every ROS node has (rclpy declares them), accepted in any node's file.
+ROS_PARAMETERS = {'use_sim_time': Spec('use_sim_time', 'bool', False, scope='ros',
+                                       description='take time from /clock')}
 
-    The file holds ``<node_name>: {ros__parameters: {...}}``; a missing
-    parameter takes its default. ``overrides`` maps names to values.
-    """
+
+def read_parameter_file(path, node_name):
+    """Return the ros__parameters mapping of ``node_name`` in a YAML file (unchecked values)."""
     try:
         with open(path, encoding='utf-8') as f:
             doc = yaml.load(f, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader
@@ -303,33 +432,88 @@ def load_config(path, node_name='controller', overrides=None):
     params = section['ros__parameters']
     if not isinstance(params, dict):
         raise ConfigError(f'{path}: {node_name}.ros__parameters must be a mapping')
-    params = {k: v for k, v in params.items() if k not in NODE_ONLY}
+    return params
+
+
+def check_node_values(node_name, values):
+    """
+    Return ``values`` of node 'controller' or 'sim' checked against its schema.
+
+    Every key must be one the node declares (or use_sim_time); each value is
+    converted to its spec's type. Raises ConfigError naming the key.
+    """
+    specs = {s.name: s for s in node_schema(node_name)}
+    specs.update(ROS_PARAMETERS)
+    unknown = sorted(str(k) for k in set(values) - set(specs))
+    if unknown:
+        raise ConfigError(f'unknown parameter(s) of {node_name}: {", ".join(unknown)}')
+    return {name: _check(specs[name], value) for name, value in values.items()}
+
+
+def load_parameters(path, node_name, overrides=None, section=None):
+    """
+    Load the parameters of node 'controller' or 'sim' from a ros__parameters YAML.
+
+    Accepts exactly what the node accepts: every key of the node's scopes,
+    checked as the node checks it; a missing key takes its default. For the
+    controller the law's entries are also validated together (``make_config``,
+    the cross-parameter rules). ``section`` is the file's top-level key (the
+    node's name, by default). Returns a dict of every value given.
+    """
+    params = dict(read_parameter_file(path, section or node_name))
     params.update(overrides or {})
     try:
-        return make_config(params)
+        values = check_node_values(node_name, params)
+        if node_name == 'controller':
+            make_config({k: v for k, v in values.items() if k in SPECS})
     except ConfigError as exc:
         raise ConfigError(f'{path}: {exc}') from None
+    return values
 
 
-# Parameters of the controller node that are not law gains (declared by the node).
-NODE_ONLY = frozenset({'use_sim_time', 'scenario', 'joints', 'state_timeout',
-                       'sensor_frame', 'publish_state'})
+def load_config(path, node_name='controller', overrides=None):
+    """
+    Load the law's Config from a controller YAML in the ros__parameters layout.
+
+    The file holds ``<node_name>: {ros__parameters: {...}}``; a missing
+    parameter takes its default; the controller node's own parameters
+    (``state_timeout``, ``joints``, ...) are checked as the node checks them
+    and left out of the Config. ``overrides`` maps names to values.
+    """
+    values = load_parameters(path, 'controller', overrides, section=node_name)
+    return make_config({k: v for k, v in values.items() if k in SPECS})
 
 
-def to_yaml(values, node_name='controller', header=''):
-    """Render parameter values as a ros__parameters YAML file, one commented line each."""
+def _yaml_value(spec, value):
+    v = _as_type(spec, value)
+    if isinstance(v, tuple):
+        return '[' + ', '.join(repr(x) for x in v) + ']'
+    if isinstance(v, bool):
+        return 'true' if v else 'false'
+    if isinstance(v, float) and math.isinf(v):
+        return '.inf'
+    if isinstance(v, str):
+        return "''" if v == '' else repr(v)
+    return repr(v)
+
+
+def to_yaml(values, node_name='controller', header='', node_parameters=True):
+    """
+    Render a ros__parameters YAML file, one commented line per parameter.
+
+    ``values`` gives the law's values (every entry of LAW_SCHEMA) for the
+    controller; the node's own entries follow with their defaults (or the
+    value in ``values``) when ``node_parameters``. For 'sim', the simulator's
+    entries.
+    """
     lines = [header.rstrip()] if header else []
     lines += [f'{node_name}:', '  ros__parameters:']
-    for spec in SCHEMA:
-        v = _as_type(spec, values[spec.name])
-        if isinstance(v, tuple):
-            text = '[' + ', '.join(repr(x) for x in v) + ']'
-        elif isinstance(v, bool):
-            text = 'true' if v else 'false'
-        elif isinstance(v, float) and math.isinf(v):
-            text = '.inf'
-        else:
-            text = repr(v)
+    specs = node_schema(node_name) if node_name in NODE_SCOPES else LAW_SCHEMA
+    for spec in specs:
+        if spec.scope != 'law' and not node_parameters:
+            continue
+        value = values.get(spec.name, spec.default) if spec.scope != 'law' \
+            else values[spec.name]
         lines.append(f'    # {spec.description}')
-        lines.append(f'    {spec.name}: {text}')
+        lines.append(f'    {spec.name}: {_yaml_value(spec, value)}')
     return '\n'.join(lines) + '\n'

@@ -50,10 +50,13 @@ from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
 from mobman_sim.scenario import load_scenario
 from mobman_sim.sensors import read_sensors
+from mobman_sim.share import package_file
 from mobman_sim.world import World
 import numpy as np
 
-from .cli import default_path
+from .inputs import InputError
+from .inputs import load_inputs
+from .inputs import usage_error
 from .recorder import Recorder
 from .runner import _measure_world, desired_q, measurement_of, run
 
@@ -247,14 +250,14 @@ class _Observer:
     Arrival times of the simulator's odometry and of the controller's commands.
 
     Both subscriptions are raw (serialised bytes): the odometry's stamp is read
-    from its CDR header (``mobman_control.node_main``), the command is not
+    from its CDR header (``mobman_ros.cdr``), the command is not
     read at all, so the observer costs the loop no Python message objects.
     """
 
     def __init__(self):
-        # Imported here: node_main imports rclpy, which the in-process and
+        # Imported here: mobman_ros imports rclpy, which the in-process and
         # memory figures (fresh processes of this module) must not carry.
-        from mobman_control.node_main import stamp_of_cdr
+        from mobman_ros.cdr import stamp_of_cdr
         self._stamp_of_cdr = stamp_of_cdr
         self.state_at = {}      # stamp (ns) -> first arrival of its odometry
         self.command_at = {}    # stamp (ns) -> first command after it
@@ -299,10 +302,7 @@ def dds_loop(scenario_path, controller_yaml, steps, warmup, timeout):
         from . import demo
     except ImportError as exc:
         return None, f'ROS 2 is not importable ({exc})'
-    try:
-        from rclpy.experimental import EventsExecutor as Executor
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor as Executor
+    from mobman_ros.runtime import make_executor
     domain_id = 40 + os.getpid() % 50            # private, within the safe 0..101
     env = demo.child_env(domain_id)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -318,7 +318,7 @@ def dds_loop(scenario_path, controller_yaml, steps, warmup, timeout):
         node.create_subscription(Odometry, '/sim/odom', obs.on_odom, qos, raw=True)
         cmd_sub = node.create_subscription(Float64MultiArray, '/sim/effort_commands',
                                            obs.on_command, qos, raw=True)
-        executor = Executor(context=context)
+        executor = make_executor(context)
         executor.add_node(node)
         procs['controller'] = subprocess.Popen(
             demo.controller_command(scenario_path, controller_yaml), env=env,
@@ -561,8 +561,8 @@ def build_parser():
                    help='short runs (2 s; the 600 s memory case becomes 60 s)')
     p.add_argument('--json', metavar='FILE', help='also write the figures as JSON')
     p.add_argument('--no-dds', action='store_true', help='skip the loop over DDS')
-    p.add_argument('--scenario', default=default_path('config', 'scenarios', 'paper.yaml'))
-    p.add_argument('--controller', default=default_path('config', 'controller.yaml'))
+    p.add_argument('--scenario', default=package_file('config', 'scenarios', 'paper.yaml'))
+    p.add_argument('--controller', default=package_file('config', 'controller.yaml'))
     p.add_argument('--rss-child', type=float, default=None, help=argparse.SUPPRESS)
     return p
 
@@ -572,6 +572,10 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     scenario_path = os.path.abspath(args.scenario)
     controller_yaml = os.path.abspath(args.controller)
+    try:
+        load_inputs(scenario_path, controller_yaml)
+    except InputError as exc:
+        return usage_error('mobman-bench', exc)
     if args.rss_child is not None:
         _rss_child(scenario_path, controller_yaml, args.rss_child)
         return 0

@@ -26,55 +26,22 @@ import argparse
 import os
 import sys
 
-from mobman_control.params import ConfigError, load_config, SPECS
-from mobman_sim.scenario import load_scenario, ScenarioError
-import yaml
+from mobman_sim.share import package_file
 
-from .faults import FaultError, faults_from_dict
+from .inputs import InputError
+from .inputs import load_inputs
+from .inputs import usage_error
 from .metrics import write_json
 from .plots import make_figures
 from .runner import run
-from .sweep import run_sweep, SweepError
-
-HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def default_path(*parts):
-    """Return a file of the package: the source tree, else the installed share."""
-    path = os.path.join(HERE, *parts)
-    if os.path.exists(path):
-        return path
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        return os.path.join(get_package_share_directory('mobman'), *parts)
-    except (ImportError, LookupError, OSError):   # no ROS install: the source tree
-        return path
-
-
-def split_overrides(pairs):
-    """Split KEY=VALUE strings into (controller overrides, scenario overrides)."""
-    controller, scenario = {}, {}
-    for pair in pairs:
-        key, sep, text = pair.partition('=')
-        if not sep or not key:
-            raise ValueError(f'--set expects KEY=VALUE, got {pair!r}')
-        value = yaml.safe_load(text)
-        if key.startswith('controller.'):
-            controller[key[len('controller.'):]] = value
-        elif key.startswith('scenario.'):
-            scenario[key[len('scenario.'):]] = value
-        elif key in SPECS:
-            controller[key] = value
-        else:
-            scenario[key] = value
-    return controller, scenario
+from .sweep import run_sweep
 
 
 def build_parser():
     """Return the argument parser of mobman-experiment."""
     p = argparse.ArgumentParser(prog='mobman-experiment', description=__doc__.split('\n')[0])
-    p.add_argument('--scenario', default=default_path('config', 'scenarios', 'paper.yaml'))
-    p.add_argument('--controller', default=default_path('config', 'controller.yaml'),
+    p.add_argument('--scenario', default=package_file('config', 'scenarios', 'paper.yaml'))
+    p.add_argument('--controller', default=package_file('config', 'controller.yaml'),
                    help='controller YAML (config/controller_paper.yaml: the printed law)')
     p.add_argument('--duration', type=float, default=None,
                    help='simulated seconds (default: from the scenario)')
@@ -94,27 +61,23 @@ def build_parser():
 
 
 def main(argv=None):
-    """Run one experiment; exit 2 on a configuration error."""
+    """Run one experiment (or a sweep); exit 2 on a bad input, naming it."""
     args = build_parser().parse_args(argv)
     if args.sweep:
         try:
             text = run_sweep(args.sweep, args.out, args.scenario, args.controller,
                              jobs=max(1, args.jobs))
-        except (SweepError, FaultError, ConfigError, ScenarioError, OSError) as exc:
-            print(f'mobman-experiment: {exc}', file=sys.stderr)
-            return 2
+        except (InputError, OSError) as exc:
+            return usage_error('mobman-experiment', exc)
         print(text)
         return 0
     try:
-        faults = faults_from_dict(yaml.safe_load(args.faults)) if args.faults else None
-        c_over, s_over = split_overrides(args.overrides)
-        scenario = load_scenario(args.scenario, s_over)
-        config = load_config(args.controller, overrides=c_over)
-    except (ConfigError, ScenarioError, ValueError, OSError, yaml.YAMLError) as exc:
-        print(f'mobman-experiment: {exc}', file=sys.stderr)
-        return 2
+        inputs = load_inputs(args.scenario, args.controller, args.overrides, args.faults)
+    except InputError as exc:
+        return usage_error('mobman-experiment', exc)
+    scenario, config = inputs.scenario, inputs.config
     result = run(scenario, config, duration=args.duration, record_every=args.record_every,
-                 progress=not args.no_progress, faults=faults)
+                 progress=not args.no_progress, faults=inputs.faults)
     os.makedirs(args.out, exist_ok=True)
     m = result.metrics
     m['scenario'] = os.path.abspath(args.scenario)

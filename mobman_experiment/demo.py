@@ -15,8 +15,8 @@
 """
 mobman-demo: the paper's scenario over ROS 2, simulator and controller in two processes.
 
-Starts ``python -m mobman_control.controller_node`` and
-``python -m mobman_sim.sim_node`` (lockstep: one physics step per command,
+Starts ``python -m mobman_ros.controller_node`` and
+``python -m mobman_ros.sim_node`` (lockstep: one physics step per command,
 so the run is deterministic), records the controller's ``~/state`` and the
 simulator's ``~/ground_truth`` from the topics, stops both when the
 scenario's duration is reached and writes what ``mobman-experiment``
@@ -36,12 +36,11 @@ import sys
 import time
 
 from mobman_control.law_setup import law_setup
-from mobman_control.params import ConfigError
-from mobman_control.params import load_config
-from mobman_sim.scenario import load_scenario
-from mobman_sim.scenario import ScenarioError
+from mobman_sim.share import package_file
 
-from .cli import default_path
+from .inputs import InputError
+from .inputs import load_inputs
+from .inputs import usage_error
 from .metrics import compute_metrics
 from .metrics import write_json
 from .recorder import Recorder
@@ -57,7 +56,7 @@ CLOCK_PERIOD = 0.01
 
 def controller_command(scenario, controller_yaml, sim='/sim', state_batch=BATCH):
     """Return the argv of the controller process, wired to the simulator ``sim``."""
-    argv = [sys.executable, '-m', 'mobman_control.controller_node', '--ros-args',
+    argv = [sys.executable, '-m', 'mobman_ros.controller_node', '--ros-args',
             '--params-file', controller_yaml, '-p', f'scenario:={scenario}',
             '-p', 'use_sim_time:=true', '-p', f'state_batch:={int(state_batch)}']
     for topic in SIM_TOPICS:
@@ -68,7 +67,7 @@ def controller_command(scenario, controller_yaml, sim='/sim', state_batch=BATCH)
 def sim_command(scenario, ground_truth=True, truth_batch=BATCH, clock_period=CLOCK_PERIOD,
                 params_file=None):
     """Return the argv of the simulator process (lockstep), with an optional params file."""
-    argv = [sys.executable, '-m', 'mobman_sim.sim_node', '--ros-args']
+    argv = [sys.executable, '-m', 'mobman_ros.sim_node', '--ros-args']
     if params_file is not None:
         argv += ['--params-file', params_file]
     return argv + ['-p', f'scenario:={scenario}', '-p', 'mode:=lockstep',
@@ -246,7 +245,7 @@ class StreamingRecorder(TopicRecorder):
 
 def row_feeder(rec, reference):
     """Return feed(s, gt): one ~/state row and its ground truth row into Recorder rec."""
-    from mobman_control.controller_node import STATE_FIELDS
+    from mobman_ros.interface import STATE_FIELDS
     ix = {name: i for i, name in enumerate(STATE_FIELDS)}
     q_sl = slice(ix['x'], ix['theta3'] + 1)
     tau_sl = slice(ix['tau_l'], ix['tau_3'] + 1)
@@ -304,10 +303,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     import rclpy
     from rclpy.context import Context
     from rclpy.node import Node
-    try:
-        from rclpy.experimental import EventsExecutor as Executor
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor as Executor
+    from mobman_ros.runtime import make_executor
     context = Context()
     init_kw = {} if domain_id is None else {'domain_id': domain_id}
     rclpy.init(context=context, **init_kw)
@@ -318,7 +314,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     try:
         node = Node('demo_recorder', context=context)
         recorder.attach(node)
-        executor = Executor(context=context)
+        executor = make_executor(context)
         executor.add_node(node)
 
         def spawn(name, argv):
@@ -388,8 +384,8 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
 def build_parser():
     """Return the argument parser of mobman-demo."""
     p = argparse.ArgumentParser(prog='mobman-demo', description=__doc__.strip().split('\n')[0])
-    p.add_argument('--scenario', default=default_path('config', 'scenarios', 'paper.yaml'))
-    p.add_argument('--controller', default=default_path('config', 'controller.yaml'),
+    p.add_argument('--scenario', default=package_file('config', 'scenarios', 'paper.yaml'))
+    p.add_argument('--controller', default=package_file('config', 'controller.yaml'),
                    help='controller parameters (ros__parameters YAML)')
     p.add_argument('--duration', type=float, default=None,
                    help="simulated seconds (default: the scenario's)")
@@ -409,16 +405,12 @@ def build_parser():
 def main(argv=None):
     """Run the demo; exit 2 on a configuration error, 1 if the run fails."""
     args = build_parser().parse_args(argv)
-    try:
-        scenario = load_scenario(args.scenario)
-        config = load_config(args.controller)
+    try:                              # refused here, naming the key, not in a child
+        inputs = load_inputs(args.scenario, args.controller, faults=args.faults)
+        scenario, config = inputs.scenario, inputs.config
         _, reference, dt = law_setup(scenario)
-        if args.faults is not None:
-            from mobman_sim.sim_node import parse_faults
-            parse_faults(args.faults)       # refused here, naming the key, not in the child
-    except (ConfigError, ScenarioError, ValueError, OSError) as exc:
-        print(f'mobman-demo: {exc}', file=sys.stderr)
-        return 2
+    except (InputError, ValueError) as exc:
+        return usage_error('mobman-demo', exc)
     duration = scenario.duration if args.duration is None else args.duration
     steps = int(round(duration / dt))
     os.makedirs(args.out, exist_ok=True)

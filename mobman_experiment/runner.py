@@ -34,11 +34,11 @@ import time
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.measurement import from_sensors, measure, MeasurementError, new_measurement
+from mobman_sim.sensor_faults import FaultInjector
 from mobman_sim.sensors import odometry, read_sensors, stamp_time
 from mobman_sim.world import World
 import numpy as np
 
-from .faults import FaultInjector
 from .metrics import compute_metrics
 from .recorder import Recorder
 
@@ -113,7 +113,7 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
     """
     Run the closed loop for duration (default the scenario's) and measure it.
 
-    faults: a mobman_experiment.faults.Faults to inject between the sensors and
+    faults: a mobman_sim.sensor_faults.Faults to inject between the sensors and
     the law; a lost state step holds the last efforts, as the simulator node does.
     """
     geometry, reference, dt = law_setup(scenario)

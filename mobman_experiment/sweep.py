@@ -36,11 +36,11 @@ import json
 import math
 import os
 
-from mobman_control.params import ConfigError, load_config
-from mobman_sim.scenario import load_scenario, ScenarioError
+from mobman_sim.share import package_file
 import yaml
 
-from .faults import faults_from_dict
+from .inputs import InputError
+from .inputs import load_inputs
 from .metrics import write_json
 from .runner import run
 
@@ -48,7 +48,7 @@ CASE_KEYS = frozenset({'name', 'controller', 'set', 'faults', 'duration'})
 SAFE_TILT_RAD = 0.3
 
 
-class SweepError(ValueError):
+class SweepError(InputError):
     """The sweep file is invalid (says where)."""
 
 
@@ -60,7 +60,6 @@ def load_sweep(path, scenario_path=None, controller_path=None):
     controller file and each ``set`` entry (the controller and the scenario
     are built with the overrides, so a bad key or value names itself).
     """
-    from .cli import default_path
     try:
         with open(path, encoding='utf-8') as f:
             doc = yaml.safe_load(f)
@@ -72,8 +71,8 @@ def load_sweep(path, scenario_path=None, controller_path=None):
     if unknown:
         raise SweepError(f'{path}: unknown key(s): {", ".join(unknown)}')
     duration = _duration(doc.get('duration', 20.0), f'{path}: duration')
-    scenario_path = scenario_path or default_path('config', 'scenarios', 'paper.yaml')
-    controller_path = controller_path or default_path('config', 'controller.yaml')
+    scenario_path = scenario_path or package_file('config', 'scenarios', 'paper.yaml')
+    controller_path = controller_path or package_file('config', 'controller.yaml')
     names = set()
     for i, case in enumerate(doc['cases']):
         if not isinstance(case, dict) or 'name' not in case:
@@ -90,8 +89,7 @@ def load_sweep(path, scenario_path=None, controller_path=None):
         names.add(name)
         if 'duration' in case:
             _duration(case['duration'], f'{where}: duration')
-        faults_from_dict(case.get('faults'))      # refuse bad faults before running
-        _check_case(case, where, scenario_path, controller_path)
+        _case_inputs(case, where, scenario_path, controller_path)   # refused before any run
     return duration, doc['cases']
 
 
@@ -111,20 +109,17 @@ def _sets(case, where):
     return sets
 
 
-def _check_case(case, where, scenario_path, controller_path):
-    """Build the case's controller config and scenario once, as the run will."""
-    from .cli import default_path, split_overrides
+def _case_inputs(case, where, scenario_path, controller_path):
+    """Return the RunInputs of one case; SweepError naming the case and the key if bad."""
+    ctrl = case.get('controller')
+    path = package_file('config', ctrl) if ctrl else controller_path
+    if ctrl and not os.path.exists(path):
+        raise SweepError(f'{where}: controller file {ctrl} not found')
     try:
-        c_over, s_over = split_overrides(_sets(case, where))
-        ctrl = case.get('controller')
-        path = default_path('config', ctrl) if ctrl else controller_path
-        if not os.path.exists(path):
-            raise SweepError(f'{where}: controller file {ctrl or path} not found')
-        load_config(path, overrides=c_over)
-        load_scenario(scenario_path, s_over)
-    except (ConfigError, ScenarioError, ValueError, yaml.YAMLError) as exc:
-        if isinstance(exc, SweepError):
-            raise
+        return load_inputs(scenario_path, path, _sets(case, where), case.get('faults'))
+    except SweepError:
+        raise
+    except InputError as exc:
         raise SweepError(f'{where}: {exc}') from None
 
 
@@ -136,17 +131,11 @@ def case_folder(out, name):
 
 def run_case(job):
     """Run one case in this process; return (name, metrics)."""
-    from .cli import default_path, split_overrides
     case, duration, out, scenario_path, controller_path = job
-    sets = _sets(case, case['name'])
-    c_over, s_over = split_overrides(sets)
-    scenario = load_scenario(scenario_path, s_over)
-    ctrl = case.get('controller')
-    config = load_config(default_path('config', ctrl) if ctrl else controller_path,
-                         overrides=c_over)
-    faults = faults_from_dict(case.get('faults'))
-    m = run(scenario, config, duration=case.get('duration', duration), faults=faults).metrics
-    m['set'] = list(sets)
+    inputs = _case_inputs(case, case['name'], scenario_path, controller_path)
+    m = run(inputs.scenario, inputs.config, duration=case.get('duration', duration),
+            faults=inputs.faults).metrics
+    m['set'] = list(_sets(case, case['name']))
     m['faults'] = case.get('faults') or {}
     m['safe'] = is_safe(m)
     m['converged'] = has_converged(m)

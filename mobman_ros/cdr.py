@@ -13,81 +13,25 @@
 # limitations under the License.
 
 """
-What both nodes share: their main() and the wire format of their hot path.
+A CDR codec for the four message types of the lockstep loop, with ``struct``.
 
-``run_node`` gives a node an executor, a spin that stops on Ctrl-C and
-cleanup. The rest writes and reads the messages of the lockstep loop
-(sensor_msgs/JointState, nav_msgs/Odometry, geometry_msgs/WrenchStamped,
-std_msgs/Float64MultiArray) as serialised CDR, the bytes a DDS middleware
-carries, with ``struct``: the nodes publish bytes and subscribe raw, so no
-Python message objects are built on the way. The topics and their types are
-the standard ones; any subscriber or publisher sees ordinary messages.
+sensor_msgs/JointState, nav_msgs/Odometry, geometry_msgs/WrenchStamped and
+std_msgs/Float64MultiArray are written and read as serialised CDR, the
+bytes a DDS middleware carries, so no Python message objects are built on
+the hot path. The topics and types stay the standard ones: any other
+subscriber or publisher sees ordinary messages.
 
 Only plain little-endian CDR (encapsulation 0x0001, the layout Fast DDS and
-Cyclone DDS use for ROS 2 messages) is decoded here; :func:`cdr_supported`
-checks both directions against rclpy's own serialisation at start-up, and a
-node falls back to message objects if it fails. A raw message in any other
-encapsulation is handed to rclpy's deserialiser.
+Cyclone DDS use for ROS 2 messages) is read here; anything else raises
+:class:`CdrError`. :func:`cdr_supported` checks both directions against
+rclpy's own serialisation at start-up (``mobman_ros.wire`` falls back to
+message objects when it fails). The decoders are instances: each keeps what
+it has learnt (the last joint names, the struct of each sequence length) for
+its own stream, and nothing is cached at module level.
 """
 
-from array import array
-import gc
 import struct
 import sys
-
-import rclpy
-from rclpy.executors import ExternalShutdownException
-from rclpy.task import Future
-
-
-def make_executor():
-    """Return the EventsExecutor of rclpy (lower latency), or a SingleThreadedExecutor."""
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        return rclpy.executors.SingleThreadedExecutor()
-    return EventsExecutor()
-
-
-def spin(executor):
-    """
-    Spin until shutdown, back in Python every 0.1 s (EventsExecutor.spin ignores SIGINT).
-
-    Each call runs every callback that comes within its 0.1 s (a future that
-    never completes): about 7 us less per callback than one spin_once each.
-    """
-    never = Future()
-    while rclpy.ok():
-        executor.spin_until_future_complete(never, timeout_sec=0.1)
-
-
-def run_node(node_class, args=None):
-    """
-    Init rclpy, run one node of node_class until shutdown, clean up.
-
-    Once the node is built, everything made so far (modules, the node, its
-    world) is moved out of the garbage collector's way (``gc.freeze``): a full
-    collection then no longer walks tens of thousands of objects in the middle
-    of a control step.
-    """
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = node_class()
-        executor = make_executor()
-        executor.add_node(node)
-        gc.collect()
-        gc.freeze()
-        spin(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-
-
-# -- CDR of the lockstep messages -----------------------------------------------------
 
 #: Encapsulation header of plain little-endian CDR (XCDR1), then two option bytes.
 CDR_LE = b'\x00\x01\x00\x00'
@@ -100,20 +44,28 @@ _d7 = struct.Struct('<7d').unpack_from
 _u32_bytes = struct.Struct('<I').pack
 _POSE_TO_TWIST = (7 + 36) * 8      # Odometry: the pose and its covariance, then the twist
 _ODOM_END = _POSE_TO_TWIST + (6 + 36) * 8
-_doubles_of = {}                  # n -> struct of n little-endian doubles
+_NATIVE_ARRAY = sys.byteorder == 'little'
 
 
 class CdrError(ValueError):
     """Bytes that are not the plain little-endian CDR of the expected message."""
 
 
-def _doubles_struct(n):
-    s = _doubles_of.get(n)
-    if s is None:
-        s = struct.Struct(f'<{n}d')
-        if len(_doubles_of) < 256:      # the few sizes of a run; a stream of odd ones
-            _doubles_of[n] = s          # is not kept
-    return s
+class _Doubles:
+    """The struct of n little-endian doubles for each n met, kept for the few sizes of a stream."""
+
+    KEEP = 256                          # a stream of odd lengths is not kept
+
+    def __init__(self):
+        self._of = {}
+
+    def __call__(self, n):
+        s = self._of.get(n)
+        if s is None:
+            s = struct.Struct(f'<{n}d')
+            if len(self._of) < self.KEEP:
+                self._of[n] = s
+        return s
 
 
 def _align8(p):
@@ -138,7 +90,7 @@ def _skip_string(b, p):
     return (end + 3) & ~3
 
 
-def _double_seq(b, p):
+def _double_seq(b, p, doubles):
     """Return (tuple of floats, offset after) of the sequence<double> at offset ``p``."""
     n = _u32(b, p)[0]
     p += 4
@@ -148,7 +100,7 @@ def _double_seq(b, p):
     end = p + 8 * n
     if end > len(b):
         raise CdrError('sequence beyond the message')
-    return _doubles_struct(n).unpack_from(b, p), end
+    return doubles(n).unpack_from(b, p), end
 
 
 def _header(b):
@@ -164,70 +116,91 @@ def stamp_of_cdr(b):
     return _header(b)[0]
 
 
-# The frame_id and names of the last JointState decoded, as bytes, and where they end:
-# a publisher sends the same ones every time, so they are decoded once.
-_names_seen = (b'', 0, ())
-
-
-def decode_joint_state(b):
-    """Return (stamp ns, names, positions, velocities) of a serialised JointState."""
-    global _names_seen
-    ns, p = _header(b)
-    key, end, names = _names_seen
-    if b[p:end] == key and end > p:
-        p = end
-    else:
-        p = _skip_string(b, p)
-        count = _u32(b, p)[0]
-        p += 4
-        if 8 * count > len(b) - p:
-            raise CdrError('too many names for the message')
-        names = []
-        for _ in range(count):
-            name, p = _string(b, p)
-            names.append(name)
-        names = tuple(names)
-        _names_seen = (b[12:p], p, names)
-    positions, p = _double_seq(b, p)
-    velocities, p = _double_seq(b, p)
-    return ns, names, positions, velocities
-
-
-def decode_odometry(b):
+class JointStateDecoder:
     """
-    Return (stamp ns, frames, pose, twist) of a serialised Odometry.
+    Reads serialised JointStates: ``decoder(b)`` is (stamp ns, names, positions, velocities).
+
+    A publisher sends the same frame_id and names every time: the decoder
+    keeps the bytes of the last ones and decodes them again only when they
+    change.
+    """
+
+    def __init__(self):
+        """Start with no names seen."""
+        self._names_seen = (b'', 0, ())     # (bytes of frame_id and names, end, names)
+        self._doubles = _Doubles()
+
+    def __call__(self, b):
+        """Decode one message; raises CdrError (or struct.error) on bytes it cannot read."""
+        ns, p = _header(b)
+        key, end, names = self._names_seen
+        if b[p:end] == key and end > p:
+            p = end
+        else:
+            p = _skip_string(b, p)
+            count = _u32(b, p)[0]
+            p += 4
+            if 8 * count > len(b) - p:
+                raise CdrError('too many names for the message')
+            names = []
+            for _ in range(count):
+                name, p = _string(b, p)
+                names.append(name)
+            names = tuple(names)
+            self._names_seen = (b[12:p], p, names)
+        positions, p = _double_seq(b, p, self._doubles)
+        velocities, p = _double_seq(b, p, self._doubles)
+        return ns, names, positions, velocities
+
+
+class OdometryDecoder:
+    """
+    Reads serialised Odometry: ``decoder(b)`` is (stamp ns, frames, pose, twist).
 
     frames = (frame_id, child_frame_id); pose = (x, y, z, qx, qy, qz, qw);
     twist = (vx, vy, vz, wx, wy, wz).
     """
-    ns, p = _header(b)
-    frame, p = _string(b, p)
-    child, p = _string(b, p)
-    p = _align8(p)
-    if p + _ODOM_END > len(b):
-        raise CdrError('odometry beyond the message')
-    return ns, (frame, child), _d7(b, p), _d6(b, p + _POSE_TO_TWIST)
+
+    def __call__(self, b):
+        """Decode one message; raises CdrError (or struct.error) on bytes it cannot read."""
+        ns, p = _header(b)
+        frame, p = _string(b, p)
+        child, p = _string(b, p)
+        p = _align8(p)
+        if p + _ODOM_END > len(b):
+            raise CdrError('odometry beyond the message')
+        return ns, (frame, child), _d7(b, p), _d6(b, p + _POSE_TO_TWIST)
 
 
-def decode_wrench_stamped(b):
-    """Return (stamp ns, frame_id, force (3), torque (3)) of a serialised WrenchStamped."""
-    ns, p = _header(b)
-    frame, p = _string(b, p)
-    p = _align8(p)
-    if p + 48 > len(b):
-        raise CdrError('wrench beyond the message')
-    w = _d6(b, p)
-    return ns, frame, w[:3], w[3:]
+class WrenchStampedDecoder:
+    """Reads serialised WrenchStamped: ``decoder(b)`` is (stamp ns, frame_id, force, torque)."""
+
+    def __call__(self, b):
+        """Decode one message; raises CdrError (or struct.error) on bytes it cannot read."""
+        ns, p = _header(b)
+        frame, p = _string(b, p)
+        p = _align8(p)
+        if p + 48 > len(b):
+            raise CdrError('wrench beyond the message')
+        w = _d6(b, p)
+        return ns, frame, w[:3], w[3:]
 
 
-def decode_float64_array(b):
-    """Return the data (tuple of floats) of a serialised Float64MultiArray."""
-    if b[:2] != CDR_LE[:2]:
-        raise CdrError('not plain little-endian CDR')
-    p = 8
-    for _ in range(_u32(b, 4)[0]):
-        p = _skip_string(b, p) + 8          # label, size, stride
-    return _double_seq(b, p + 4)[0]         # after data_offset
+class Float64ArrayDecoder:
+    """Reads serialised Float64MultiArrays: ``decoder(b)`` is the data (tuple of floats)."""
+
+    def __init__(self):
+        """Start with no sequence struct made."""
+        self._doubles = _Doubles()
+
+    def __call__(self, b):
+        """Decode one message; raises CdrError (or struct.error) on bytes it cannot read."""
+        if b[:2] != CDR_LE[:2]:
+            raise CdrError('not plain little-endian CDR')
+        p = 8
+        for _ in range(_u32(b, 4)[0]):
+            p = _skip_string(b, p) + 8          # label, size, stride
+        return _double_seq(b, p + 4, self._doubles)[0]     # after data_offset
 
 
 class _Writer:
@@ -276,7 +249,7 @@ class JointStateCdr:
         n = len(names)
         self._at = [w.doubles(n) for _ in range(3)]
         self._buf = w.buf
-        self._pack = _doubles_struct(n).pack_into
+        self._pack = struct.Struct(f'<{n}d').pack_into
 
     def pack(self, sec, nanosec, positions, velocities, efforts):
         """Return the serialised message with this stamp and these values."""
@@ -346,6 +319,7 @@ class Float64ArrayCdr:
         self._prefix = bytes(w.buf)
         # the data's count ends 4-aligned; the doubles then start 8-aligned
         self._pad = bytes((4 - len(w.buf) - 4) % 8)
+        self._doubles = _Doubles()
 
     def pack(self, values):
         """Return the serialised message with ``values`` (floats, or an array of doubles)."""
@@ -353,11 +327,8 @@ class Float64ArrayCdr:
         if not n:
             return self._prefix + _u32_bytes(0)
         data = values.tobytes() if _NATIVE_ARRAY and hasattr(values, 'typecode') \
-            else _doubles_struct(n).pack(*values)
+            else self._doubles(n).pack(*values)
         return b''.join((self._prefix, _u32_bytes(n), self._pad, data))
-
-
-_NATIVE_ARRAY = sys.byteorder == 'little'
 
 
 def cdr_supported():
@@ -390,7 +361,7 @@ def _check_cdr():
         names, pos, vel, eff)
     js = JointState(name=list(names), position=list(pos), velocity=list(vel))
     js.header.stamp.sec, js.header.stamp.nanosec, js.header.frame_id = 3, 4, 'ab'
-    ok &= decode_joint_state(serialize_message(js)) == (3_000_000_004, names, pos, vel)
+    ok &= JointStateDecoder()(serialize_message(js)) == (3_000_000_004, names, pos, vel)
 
     pose, twist = (1.0, 2.0, 3.0, 0.1, 0.2, 0.3, 0.9), (4.0, 5.0, 6.0, 7.0, 8.0, 9.0)
     odom = deserialize_message(OdometryCdr('odom', 'base').pack(5, 6, pose, twist), Odometry)
@@ -402,8 +373,8 @@ def _check_cdr():
     ok &= not odom.pose.covariance.any() and not odom.twist.covariance.any()
     odom.header.frame_id, odom.child_frame_id = 'o', 'base_link'
     odom.pose.covariance[3] = 11.0
-    ok &= decode_odometry(serialize_message(odom)) == (5_000_000_006, ('o', 'base_link'),
-                                                       pose, twist)
+    ok &= OdometryDecoder()(serialize_message(odom)) == (5_000_000_006, ('o', 'base_link'),
+                                                         pose, twist)
 
     force, torque = (1.5, -2.5, 3.5), (0.25, 0.5, -0.75)
     w = deserialize_message(WrenchStampedCdr('tip').pack(7, 8, force, torque), WrenchStamped)
@@ -411,49 +382,15 @@ def _check_cdr():
     ok &= (w.header.stamp.sec, w.header.stamp.nanosec, w.header.frame_id) == (7, 8, 'tip')
     ok &= (f.x, f.y, f.z, m.x, m.y, m.z) == force + torque
     w.header.frame_id = 'tip_ft_sensor'
-    ok &= decode_wrench_stamped(serialize_message(w)) == (7_000_000_008, 'tip_ft_sensor',
-                                                          force, torque)
+    ok &= WrenchStampedDecoder()(serialize_message(w)) == (7_000_000_008, 'tip_ft_sensor',
+                                                           force, torque)
 
     data = (1.0, -2.0, 3.5, 4.25, 1e10)
+    decode = Float64ArrayDecoder()
     for dims in ((), (('joints', 5, 5),), (('rows', 1, 5), ('a,b,c,d,e', 5, 5))):
         msg = deserialize_message(Float64ArrayCdr(dims).pack(data), Float64MultiArray)
         ok &= tuple(msg.data) == data and [
             (d.label, d.size, d.stride) for d in msg.layout.dim] == list(dims)
         msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c) for a, b, c in dims]
-        ok &= decode_float64_array(serialize_message(msg)) == data
+        ok &= decode(serialize_message(msg)) == data
     return bool(ok)
-
-
-def batch_layout(fields, rows, row_label):
-    """
-    Return the layout (label, size, stride) of a Float64MultiArray of ``rows`` rows of fields.
-
-    One row: [fields] (dim[0].label names the fields); more: [rows, fields]
-    (dim[0].label is row_label, dim[1].label names the fields), row-major.
-    """
-    n = len(fields)
-    named = (','.join(fields), n, n)
-    return (named,) if rows == 1 else ((row_label, rows, rows * n), named)
-
-
-def publish_rows(publisher, rows, n_fields, layout, writers, cdr):
-    """
-    Publish flat rows of n_fields values as one Float64MultiArray [steps, fields].
-
-    layout(n) gives the (label, size, stride) of each dimension for n rows;
-    writers caches a Float64ArrayCdr per n when cdr (the bytes are published),
-    else a message object is built.
-    """
-    n = len(rows) // n_fields
-    if cdr:
-        writer = writers.get(n)
-        if writer is None:
-            writer = writers[n] = Float64ArrayCdr(layout(n))
-        publisher.publish(writer.pack(array('d', rows)))
-        return
-    from std_msgs.msg import Float64MultiArray
-    from std_msgs.msg import MultiArrayDimension
-    msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c) for a, b, c in layout(n)]
-    msg.data = array('d', rows)
-    publisher.publish(msg)

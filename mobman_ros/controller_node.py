@@ -22,21 +22,18 @@ with ``mobman_control.measurement.from_sensors`` from the message fields
 (the same call the in-process runner makes) and publishes
 ``~/effort_commands`` (std_msgs/Float64MultiArray, one value per joint in the
 order of the ``joints`` parameter), ``~/state`` (std_msgs/Float64MultiArray,
-layout in :data:`STATE_FIELDS`) and ``/diagnostics``.
+layout in ``mobman_ros.interface.STATE_FIELDS``) and ``/diagnostics``.
 
 Bad or stale input never drives the robot: zero efforts go out and the
 diagnostics say why, until good data returns. All the law's gains are
-parameters (see ``mobman_control.ros_params``).
+parameters (see ``mobman_ros.parameters``).
 
-The three state topics are taken as serialised CDR and read with
-``mobman_control.node_main``'s decoders (no Python message objects), and
-``~/state`` is written the same way, when :func:`cdr_supported` says the
-middleware's serialisation is that codec's; otherwise as message objects.
-``state_batch`` > 1 sends that many ~/state rows per message.
+Messages are read and written in the format of the ``wire_format``
+parameter (``mobman_ros.wire``); ``state_batch`` > 1 sends that many
+~/state rows per message.
 """
 
 import math
-import struct
 
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray
@@ -48,104 +45,31 @@ from mobman_control.law_setup import law_setup
 from mobman_control.measurement import from_sensors
 from mobman_control.measurement import MeasurementError
 from mobman_control.measurement import sensor_reading_at_rest
-from mobman_control.node_main import batch_layout
-from mobman_control.node_main import cdr_supported
-from mobman_control.node_main import CdrError
-from mobman_control.node_main import decode_joint_state
-from mobman_control.node_main import decode_odometry
-from mobman_control.node_main import decode_wrench_stamped
-from mobman_control.node_main import publish_rows
-from mobman_control.node_main import run_node
-from mobman_control.ros_params import LiveConfig
-from mobman_control.ros_params import package_file
+from mobman_control.params import ConfigError
+from mobman_sim.scenario import load_scenario
+from mobman_sim.share import package_file
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange
-from rcl_interfaces.msg import IntegerRange
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
-from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-from std_msgs.msg import MultiArrayDimension
 from std_srvs.srv import Trigger
 
-JOINTS = ('wheel_left_joint', 'wheel_right_joint', 'arm_joint_1', 'arm_joint_2',
-          'arm_joint_3')
-
-# Layout of ~/state, one double each (also in the message's dim[0].label).
-STATE_FIELDS = (
-    't',
-    'x', 'y', 'theta', 'theta1', 'theta2', 'theta3',
-    'e_heading', 'e_zeta2', 'e_zeta3', 'e_theta1', 'e_theta2',
-    'lambda_h', 'lambda_d', 'e_lambda',
-    'alpha_hat', 'w_hat_1', 'w_hat_2',
-    'c_hat_1', 'c_hat_2', 'c_hat_3', 'c_hat_4', 'c_hat_5',
-    'omega_hat', 'eta', 'sigma_norm', 'in_contact', 'saturated',
-    'tau_l', 'tau_r', 'tau_1', 'tau_2', 'tau_3',
-)
-
-#: Largest state_batch (rows of ~/state per message).
-STATE_BATCH_MAX = 1000
+from .interface import stamp_seconds
+from .interface import STATE_FIELDS
+from .interface import state_layout
+from .parameters import declare_node_parameters
+from .parameters import LiveConfig
+from .runtime import run_node
+from .stamp_sync import StampSynchronizer
+from .wire import Wire
+from .wire import WireError
 
 _OK = DiagnosticStatus.OK
 _WARN = DiagnosticStatus.WARN
 _ERROR = DiagnosticStatus.ERROR
 _STALE = DiagnosticStatus.STALE
-
-
-def state_layout(rows):
-    """Return the layout (label, size, stride) of a ~/state message of ``rows`` cycles."""
-    return batch_layout(STATE_FIELDS, rows, 'cycles')
-
-
-def stamp_ns(stamp):
-    """Return a builtin_interfaces/Time as integer nanoseconds."""
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
-def stamp_seconds(ns):
-    """Return integer nanoseconds as the float seconds the law is given."""
-    return ns / 1e9
-
-
-class StampSynchronizer:
-    """
-    Pair messages of several topics that carry exactly the same stamp.
-
-    ``add(slot, stamp_ns, msg)`` stores a message; when every slot holds one
-    for the same stamp it returns them (a list in slot order) and forgets
-    that stamp and every older one. At most ``depth`` stamps wait at once.
-    """
-
-    def __init__(self, slots, depth=10):
-        """Pair ``slots`` topics, keeping at most ``depth`` incomplete stamps."""
-        self._slots = slots
-        self._depth = depth
-        self._pending = {}
-        self.dropped = 0
-
-    def add(self, slot, ns, msg):
-        """Store one message; return the complete set for its stamp or None."""
-        entry = self._pending.get(ns)
-        if entry is None:
-            entry = self._pending[ns] = [None] * self._slots
-            if len(self._pending) > self._depth:
-                del self._pending[min(self._pending)]
-                self.dropped += 1
-        entry[slot] = msg
-        if any(m is None for m in entry):
-            return None
-        for old in [k for k in self._pending if k <= ns]:
-            if old != ns:
-                self.dropped += 1
-            del self._pending[old]
-        return entry
-
-    def clear(self):
-        """Forget every waiting message."""
-        self._pending.clear()
 
 
 class ControllerNode(Node):
@@ -154,55 +78,50 @@ class ControllerNode(Node):
     def __init__(self, **kwargs):
         """Declare parameters, load the scenario, build the law and its topics."""
         super().__init__('controller', **kwargs)
-        self._declare_node_parameters()
-        self._live = LiveConfig(self)
-        path = self.get_parameter('scenario').value
-        from mobman_sim.scenario import load_scenario
+        try:
+            values = declare_node_parameters(self, 'controller')
+            self._live = LiveConfig(self)
+        except ConfigError as exc:
+            raise ValueError(str(exc)) from None
+        path = values['scenario'] or package_file('config', 'scenarios', 'paper.yaml')
         scenario = load_scenario(path)
         self.geometry, self.reference, self.dt = law_setup(scenario)
         self.tool_mass = self.geometry.tool_mass
         self.law = ForceMotionLaw(self._live.config, self.geometry, self.reference, self.dt)
-        self.joints = tuple(self.get_parameter('joints').value)
-        if len(self.joints) != 5 or len(set(self.joints)) != 5:
-            raise ValueError('joints: expected 5 distinct names [wheel_left, wheel_right, '
-                             f'arm_1, arm_2, arm_3], got {list(self.joints)}')
+        self.joints = values['joints']
         self._arm_joints = self.joints[2:]
-        self.sensor_frame = self.get_parameter('sensor_frame').value
-        self.odom_frames = (self.get_parameter('odom_frame').value,
-                            self.get_parameter('base_frame').value)
-        self.state_timeout = self.get_parameter('state_timeout').value
-        self._publish_state = self.get_parameter('publish_state').value
-        self.state_batch = self.get_parameter('state_batch').value
+        self.sensor_frame = values['sensor_frame']
+        self.odom_frames = (values['odom_frame'], values['base_frame'])
+        self.state_timeout = values['state_timeout']
+        self._publish_state = values['publish_state']
+        self.state_batch = values['state_batch']
         self.add_post_set_parameters_callback(self._on_node_parameters)
 
-        # Serialised CDR in and out (no message objects) if the middleware's is ours.
-        self.cdr = cdr_supported()
+        # One wire format for every message (serialised CDR or message objects).
+        self.wire = Wire(values['wire_format'])
         # The state is taken best effort, as sensor data (a reliable publisher then sends
         # it without acknowledgements); a lost state is sent again by a lockstep
         # simulator. The command is reliable: each stamp is answered once.
         sensor_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
         self._sync = StampSynchronizer(3)
-        raw = {'raw': True} if self.cdr else {}
-        self.create_subscription(
-            JointState, 'joint_states',
-            self._on_joint_states_cdr if self.cdr else self._on_joint_states, sensor_qos,
-            **raw)
-        self.create_subscription(Odometry, 'odom',
-                                 self._on_odom_cdr if self.cdr else self._on_odom, sensor_qos,
-                                 **raw)
-        self.create_subscription(
-            WrenchStamped, 'wrench', self._on_wrench_cdr if self.cdr else self._on_wrench,
-            sensor_qos, **raw)
+        self._read_joint_states = self.wire.reader(JointState)
+        self._read_odom = self.wire.reader(Odometry)
+        self._read_wrench = self.wire.reader(WrenchStamped)
+        raw = self.wire.raw
+        self.create_subscription(JointState, 'joint_states', self._on_joint_states,
+                                 sensor_qos, raw=raw)
+        self.create_subscription(Odometry, 'odom', self._on_odom, sensor_qos, raw=raw)
+        self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, sensor_qos,
+                                 raw=raw)
         self._cmd_pub = self.create_publisher(Float64MultiArray, '~/effort_commands', qos)
         self._state_pub = self.create_publisher(Float64MultiArray, '~/state', 1000)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
 
-        self._cmd = Float64MultiArray()
-        self._cmd.layout.dim = [MultiArrayDimension(label='joints', size=5, stride=5)]
+        self._cmd_writer = self.wire.array_writer((('joints', 5, 5),))
         self._zeros = [0.0] * 5
         self._state_rows = []              # rows of ~/state not yet published, flat
-        self._state_cdr = {}               # rows -> Float64ArrayCdr of that layout
+        self._state_writer = self.wire.rows_writer(state_layout, len(STATE_FIELDS))
         self._js_names = None
         self._js_index = None
         self.force_offset = None           # sensor offset removed by ~/tare (3, N), or None
@@ -229,45 +148,9 @@ class ControllerNode(Node):
         self.create_timer(0.02, self._watchdog)
         self.get_logger().info(
             f'controller ready: scenario {path}, dt {self.dt} s, config variant '
-            f'{self._live.config.variant}')
+            f'{self._live.config.variant}, wire format {self.wire.format}')
 
     # -- parameters ----------------------------------------------------------
-    def _declare_node_parameters(self):
-        self.declare_parameter('scenario', package_file('config', 'scenarios', 'paper.yaml'),
-                               ParameterDescriptor(
-                                   description='scenario YAML: the robot lengths, tool '
-                                               'mass, desired motion and dt the law uses',
-                                   read_only=True))
-        self.declare_parameter('joints', list(JOINTS), ParameterDescriptor(
-            description='joint names in effort order [wheel_left, wheel_right, arm_1, '
-                        'arm_2, arm_3]: commands are published in this order, joint '
-                        'states are matched by these names',
-            read_only=True))
-        self.declare_parameter('sensor_frame', 'tip_ft_sensor', ParameterDescriptor(
-            description='frame_id a wrench must carry; any other frame is refused',
-            read_only=True))
-        self.declare_parameter('odom_frame', 'odom', ParameterDescriptor(
-            description='frame_id odometry must carry (the frame of the desired path)',
-            read_only=True))
-        self.declare_parameter('base_frame', 'base_link', ParameterDescriptor(
-            description='child_frame_id odometry must carry (the axle-centre frame its '
-                        'twist is given in)',
-            read_only=True))
-        self.declare_parameter('state_timeout', 0.1, ParameterDescriptor(
-            description='a paired state older than this (s, node clock) is refused; '
-                        'with none for this long, zero efforts are published',
-            floating_point_range=[FloatingPointRange(from_value=0.001, to_value=10.0,
-                                                     step=0.0)]))
-        self.declare_parameter('publish_state', True, ParameterDescriptor(
-            description='publish ~/state (tracking errors and estimates) every cycle',
-            read_only=True))
-        self.declare_parameter('state_batch', 1, ParameterDescriptor(
-            description='rows of ~/state per message: 1 sends each cycle as it is computed '
-                        '(layout [fields]); n > 1 sends n cycles at once (layout [cycles, '
-                        'fields]), n times fewer messages, none left out',
-            integer_range=[IntegerRange(from_value=1, to_value=STATE_BATCH_MAX, step=1)],
-            read_only=True))
-
     def _on_node_parameters(self, parameters):
         for p in parameters:
             if p.name == 'state_timeout':
@@ -275,55 +158,34 @@ class ControllerNode(Node):
 
     # -- input ---------------------------------------------------------------
     # Each topic gives the synchroniser the values the cycle uses: joint states
-    # (names, positions, velocities), odometry (pose x y z qx qy qz qw, twist
-    # vx vy vz wx wy wz), wrench (frame_id, force); from a message object or
-    # decoded from its CDR (the same floats).
-    def _on_joint_states(self, msg):
-        self._offer(0, stamp_ns(msg.header.stamp),
-                    (tuple(msg.name), msg.position, msg.velocity))
+    # (names, positions, velocities), odometry ((frame_id, child_frame_id), pose
+    # x y z qx qy qz qw, twist vx vy vz wx wy wz), wrench (frame_id, force), as
+    # the wire's readers return them.
+    def _on_joint_states(self, data):
+        values = self._read(self._read_joint_states, data)
+        if values is not None:
+            ns, names, positions, velocities = values
+            self._offer(0, ns, (names, positions, velocities))
 
-    def _on_odom(self, msg):
-        p, o = msg.pose.pose.position, msg.pose.pose.orientation
-        lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-        self._offer(1, stamp_ns(msg.header.stamp), ((msg.header.frame_id, msg.child_frame_id),
-                                                    (p.x, p.y, p.z, o.x, o.y, o.z, o.w),
-                                                    (lin.x, lin.y, lin.z,
-                                                     ang.x, ang.y, ang.z)))
+    def _on_odom(self, data):
+        values = self._read(self._read_odom, data)
+        if values is not None:
+            ns, frames, pose, twist = values
+            self._offer(1, ns, (frames, pose, twist))
 
-    def _on_wrench(self, msg):
-        f = msg.wrench.force
-        self._offer(2, stamp_ns(msg.header.stamp), (msg.header.frame_id, (f.x, f.y, f.z)))
+    def _on_wrench(self, data):
+        values = self._read(self._read_wrench, data)
+        if values is not None:
+            ns, frame, force, _ = values
+            self._offer(2, ns, (frame, force))
 
-    def _on_joint_states_cdr(self, data):
+    def _read(self, reader, data):
+        """Return what ``reader`` makes of a message, or None (logged) if it is not readable."""
         try:
-            ns, names, positions, velocities = decode_joint_state(data)
-        except (CdrError, struct.error):
-            return self._undecoded(data, JointState, self._on_joint_states)
-        self._offer(0, ns, (names, positions, velocities))
-
-    def _on_odom_cdr(self, data):
-        try:
-            ns, frames, pose, twist = decode_odometry(data)
-        except (CdrError, struct.error):
-            return self._undecoded(data, Odometry, self._on_odom)
-        self._offer(1, ns, (frames, pose, twist))
-
-    def _on_wrench_cdr(self, data):
-        try:
-            ns, frame, force, _ = decode_wrench_stamped(data)
-        except (CdrError, struct.error):
-            return self._undecoded(data, WrenchStamped, self._on_wrench)
-        self._offer(2, ns, (frame, force))
-
-    def _undecoded(self, data, msg_type, handler):
-        """Hand bytes in another encapsulation to rclpy's deserialiser."""
-        try:
-            msg = deserialize_message(data, msg_type)
-        except Exception as exc:     # noqa: B902 - whatever rclpy raises: drop it
-            self.get_logger().warning(f'{msg_type.__name__} not readable: {exc}',
-                                      throttle_duration_sec=1.0)
-            return
-        handler(msg)
+            return reader(data)
+        except WireError as exc:
+            self.get_logger().warning(str(exc), throttle_duration_sec=1.0)
+            return None
 
     def _offer(self, slot, ns, values):
         group = self._sync.add(slot, ns, values)
@@ -497,8 +359,7 @@ class ControllerNode(Node):
     # -- output --------------------------------------------------------------
     def _publish_command(self, tau):
         self.last_tau = tau
-        self._cmd.data = tau
-        self._cmd_pub.publish(self._cmd)
+        self._cmd_pub.publish(self._cmd_writer.pack(tau))
 
     def _publish_telemetry(self, meas, tau):
         """Add this cycle's row of ~/state; publish when state_batch rows are waiting."""
@@ -522,8 +383,7 @@ class ControllerNode(Node):
         if not rows:
             return
         self._state_rows = []
-        publish_rows(self._state_pub, rows, len(STATE_FIELDS), state_layout, self._state_cdr,
-                     self.cdr)
+        self._state_pub.publish(self._state_writer.pack(rows))
 
     def _watchdog(self):
         now = self.get_clock().now().nanoseconds

@@ -13,80 +13,56 @@
 # limitations under the License.
 
 """
-ROS 2 parameters of the controller, built from ``mobman_control.params.SCHEMA``.
+ROS 2 parameters of both nodes, declared from ``mobman_control.params.SCHEMA``.
 
-One schema gives each gain its ParameterDescriptor (type, description, range,
-read_only for the structural ones). Changes that ``ros2 param set`` makes go
-through :class:`LiveConfig`: rclpy checks read_only, type and scalar ranges
-first, then the whole new set is validated with ``make_config`` (array
-ranges, sizes and the cross-parameter rules). A refused change leaves every
-value as it was; an accepted one is handed to the law at its next cycle.
+One schema gives each parameter its ParameterDescriptor (type, description,
+range, read_only for the structural ones). A node declares the entries of
+its scopes (:func:`declare_node_parameters`; the controller's law entries
+through :class:`LiveConfig`), and the start-up values are checked by the
+schema, so a bad value stops the node with a message naming the key.
+
+Changes that ``ros2 param set`` makes to the law go through
+:class:`LiveConfig`: rclpy checks read_only, type and scalar ranges first,
+then the whole new set is validated with ``make_config`` (array ranges,
+sizes and the cross-parameter rules). A refused change leaves every value as
+it was; an accepted one is handed to the law at its next cycle.
 """
 
 import array
 import math
-import os
 import threading
 
+from mobman_control.params import check_value
 from mobman_control.params import ConfigError
 from mobman_control.params import make_config
-from mobman_control.params import SCHEMA
+from mobman_control.params import node_schema
 from mobman_control.params import SPECS
+from mobman_control.params_docs import range_text
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.msg import SetParametersResult
 
-PACKAGE = 'mobman'
-_SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def package_file(*parts):
-    """
-    Return a file of the package's share directory (config, urdf, launch).
-
-    Looked up through the ament index, as in an installed workspace; falls
-    back to the source tree (a pip or editable install has no share
-    directory).
-    """
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        from ament_index_python.packages import PackageNotFoundError
-        try:
-            path = os.path.join(get_package_share_directory(PACKAGE), *parts)
-            if os.path.exists(path):
-                return path
-        except (PackageNotFoundError, EnvironmentError):
-            pass
-    except ImportError:
-        pass
-    return os.path.join(_SOURCE_ROOT, *parts)
-
+LAW_SCHEMA = tuple(s for s in node_schema('controller') if s.scope == 'law')
 
 _TYPES = {
     'double': ParameterType.PARAMETER_DOUBLE,
     'bool': ParameterType.PARAMETER_BOOL,
     'int': ParameterType.PARAMETER_INTEGER,
+    'string': ParameterType.PARAMETER_STRING,
+}
+_ARRAY_TYPES = {
+    'double': ParameterType.PARAMETER_DOUBLE_ARRAY,
+    'string': ParameterType.PARAMETER_STRING_ARRAY,
 }
 
 
 def parameter_type(spec):
     """Return the rcl_interfaces ParameterType constant of a Spec."""
     if spec.size is not None:
-        return ParameterType.PARAMETER_DOUBLE_ARRAY
+        return _ARRAY_TYPES[spec.element]
     return _TYPES[spec.type]
-
-
-def range_text(spec):
-    """Return the allowed values of a Spec as text, for descriptors and docs."""
-    if spec.type == 'bool':
-        return 'true or false'
-    lo = '-inf' if math.isinf(spec.lo) else repr(spec.lo)
-    hi = 'inf' if math.isinf(spec.hi) else repr(spec.hi)
-    if spec.size is not None:
-        return f'{spec.size} values, each in [{lo}, {hi}]'
-    return f'[{lo}, {hi}]'
 
 
 def descriptor(spec):
@@ -117,9 +93,10 @@ def descriptor(spec):
 
 
 def ros_value(spec, value):
-    """Convert a schema value (tuple, float, bool) to what declare_parameter takes."""
+    """Convert a schema value (tuple, float, bool, str) to what declare_parameter takes."""
     if spec.size is not None:
-        return [float(v) for v in value]
+        return [str(v) for v in value] if spec.element == 'string' else [
+            float(v) for v in value]
     if spec.type == 'double':
         return float(value)
     return value
@@ -127,25 +104,56 @@ def ros_value(spec, value):
 
 def python_value(value):
     """Convert a parameter value from rclpy (array.array, list) to schema form."""
-    if isinstance(value, (array.array, list, tuple)):
+    if isinstance(value, array.array):
         return tuple(float(v) for v in value)
+    if isinstance(value, (list, tuple)):
+        return tuple(v if isinstance(v, str) else float(v) for v in value)
     return value
 
 
-def declare_schema(node):
+def declare_specs(node, specs):
     """
-    Declare every SCHEMA parameter on ``node`` with its descriptor and default.
+    Declare each Spec on ``node`` with its descriptor and default.
 
     Values given at start-up (``--ros-args --params-file``, ``-p``,
     ``parameter_overrides``) take precedence over the defaults, as usual.
     """
     node.declare_parameters('', [
-        (spec.name, ros_value(spec, spec.default), descriptor(spec)) for spec in SCHEMA])
+        (spec.name, ros_value(spec, spec.default), descriptor(spec)) for spec in specs])
 
 
-def read_values(node):
-    """Return the current SCHEMA parameter values of ``node`` as a dict."""
-    return {spec.name: python_value(node.get_parameter(spec.name).value) for spec in SCHEMA}
+def read_values(node, specs=LAW_SCHEMA):
+    """Return the current values of the parameters of ``specs`` on ``node`` as a dict."""
+    return {spec.name: python_value(node.get_parameter(spec.name).value) for spec in specs}
+
+
+def declare_node_parameters(node, node_name):
+    """
+    Declare the node's own parameters (scope 'controller' or 'sim') and check them.
+
+    Returns the start-up values (schema form) as a dict; raises ConfigError
+    naming the first bad key (a string that is not one of its choices, a
+    repeated joint name, ...). The node's live ones are checked by the
+    schema on every later change too.
+    """
+    specs = tuple(s for s in node_schema(node_name) if s.scope == node_name)
+    declare_specs(node, specs)
+    values = {s.name: check_value(s, python_value(node.get_parameter(s.name).value))
+              for s in specs}
+    by_name = {s.name: s for s in specs}
+
+    def on_set(parameters):
+        for p in parameters:
+            spec = by_name.get(p.name)
+            if spec is not None:
+                try:
+                    check_value(spec, python_value(p.value))
+                except ConfigError as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
+    return values
 
 
 class LiveConfig:
@@ -166,7 +174,7 @@ class LiveConfig:
         self._node = node
         self._extra_check = extra_check
         self._lock = threading.Lock()
-        declare_schema(node)
+        declare_specs(node, LAW_SCHEMA)
         self._config = make_config(read_values(node))
         self._pending = None
         self.accepted = 0
@@ -221,21 +229,3 @@ class LiveConfig:
         self.accepted += 1
         names = ', '.join(p.name for p in parameters if p.name in SPECS)
         self._node.get_logger().info(f'parameters accepted (next cycle): {names}')
-
-
-def parameter_table():
-    """Return the Markdown table of the controller's law parameters (docs/ros.md)."""
-    lines = ['| name | type | default | range | live | description |',
-             '|---|---|---|---|---|---|']
-    for spec in SCHEMA:
-        default = ros_value(spec, spec.default)
-        if isinstance(default, bool):
-            default = 'true' if default else 'false'
-        elif isinstance(default, list):
-            default = '[' + ', '.join(repr(v) for v in default) + ']'
-        else:
-            default = repr(default)
-        live = 'yes' if spec.live else 'no (read-only)'
-        lines.append(f'| `{spec.name}` | {spec.type} | `{default}` | {range_text(spec)} | '
-                     f'{live} | {spec.description} |')
-    return '\n'.join(lines) + '\n'

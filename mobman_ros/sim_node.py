@@ -38,7 +38,7 @@ throttled log); one beyond the world's effort limits is clipped to them
 ``command_timeout`` (sim s; 0 holds it forever), then the efforts are zero.
 
 Fault injection (parameter ``faults``, a YAML mapping of
-``mobman_experiment.faults.Faults``): each step the state messages carry what
+``mobman_sim.sensor_faults.Faults``): each step the state messages carry what
 a ``FaultInjector`` makes of the true readings, the bump pushes the tool.
 A lost step (or one whose delayed state has not come out yet) publishes
 only ``/clock`` (and the ground truth); lockstep then steps at once with the
@@ -46,135 +46,47 @@ held command (``faulted_steps``). A delayed state carries its own, older
 stamp; the command that answers it is the answer of the step in which it
 was published, as in the in-process runner.
 
-The state messages go out as serialised CDR written in place
-(``mobman_control.node_main``) and the command is read from its CDR, when
-:func:`cdr_supported` says the middleware's serialisation is that codec's;
-otherwise as message objects. ``clock_period`` thins out ``/clock`` and
+The messages are written and read in the format of the ``wire_format``
+parameter (``mobman_ros.wire``: serialised CDR written in place, or message
+objects). ``clock_period`` thins out ``/clock`` and
 ``ground_truth_batch`` sends several steps of ground truth per message.
 """
 
-from array import array
 import math
-import struct
 import time
 
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
-from mobman_control.node_main import batch_layout
-from mobman_control.node_main import cdr_supported
-from mobman_control.node_main import CdrError
-from mobman_control.node_main import decode_float64_array
-from mobman_control.node_main import JointStateCdr
-from mobman_control.node_main import OdometryCdr
-from mobman_control.node_main import publish_rows
-from mobman_control.node_main import run_node
-from mobman_control.node_main import WrenchStampedCdr
-from mobman_control.ros_params import package_file
-from mobman_experiment.faults import FaultError
-from mobman_experiment.faults import FaultInjector
-from mobman_experiment.faults import faults_from_dict
+from mobman_control.params import ConfigError
 from mobman_sim.scenario import load_scenario
+from mobman_sim.sensor_faults import FaultError
+from mobman_sim.sensor_faults import FaultInjector
+from mobman_sim.sensor_faults import parse_faults
 from mobman_sim.sensors import read_sensors
+from mobman_sim.share import package_file
 from mobman_sim.world import EFFORT_JOINTS
 from mobman_sim.world import World
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange
-from rcl_interfaces.msg import IntegerRange
-from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
-from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
-import yaml
 
-MODES = ('lockstep', 'realtime')
-
-# Layout of ~/ground_truth (Float64MultiArray, also in the label of its last dim).
-TRUTH_FIELDS = ('t', 'normal_force', 'in_contact', 'tilt', 'alpha')
-
-#: Largest ground_truth_batch (steps of ~/ground_truth per message).
-TRUTH_BATCH_MAX = 1000
-
-
-def truth_layout(rows):
-    """Return the layout (label, size, stride) of a ~/ground_truth message of ``rows`` steps."""
-    return batch_layout(TRUTH_FIELDS, rows, 'steps')
-
-
-def seconds_to_stamp(t, stamp):
-    """Write sim time ``t`` (s) into a builtin_interfaces/Time, to the nanosecond."""
-    ns = int(round(t * 1e9))
-    stamp.sec, stamp.nanosec = divmod(ns, 1_000_000_000)
-    return stamp
-
-
-def _bad_fault(key, value, why):
-    return ValueError(f'faults.{key}: {why}, got {value!r}')
-
-
-def _check_fault_types(f):
-    """Refuse values of the right shape but not numbers (faults_from_dict lets them in)."""
-    def real(v):
-        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-    for key in ('force_noise_std', 'state_loss'):
-        if not real(getattr(f, key)):
-            raise _bad_fault(key, getattr(f, key), 'expected a finite number')
-    for key in ('force_bias', 'force_drop', 'force_freeze', 'bump'):
-        if not all(real(v) for v in getattr(f, key)):
-            raise _bad_fault(key, list(getattr(f, key)), 'expected finite numbers')
-    for key in ('state_delay', 'seed'):
-        v = getattr(f, key)
-        if not isinstance(v, int) or isinstance(v, bool):
-            raise _bad_fault(key, v, 'expected a whole number')
-
-
-def parse_faults(text):
-    """
-    Return the Faults of the ``faults`` parameter, or None for none ('' or {}).
-
-    Raises ValueError naming the key of a bad entry.
-    """
-    if not text.strip():
-        return None
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f'faults: not valid YAML: {exc}') from None
-    if raw is None:
-        return None
-    if not isinstance(raw, dict):
-        raise ValueError(f'faults: expected a mapping of Faults keys, got {raw!r}')
-    for key in raw:
-        if not isinstance(key, str):
-            raise ValueError(f'faults: unknown key(s): {key!r}')
-    try:
-        faults = faults_from_dict(raw)
-    except FaultError as exc:
-        raise ValueError(str(exc)) from None
-    except (TypeError, ValueError) as exc:
-        for key, value in raw.items():      # which key: try each alone
-            try:
-                _check_fault_types(faults_from_dict({key: value}))
-            except (TypeError, ValueError) as one:
-                raise _bad_fault(key, value, str(one)) from None
-        raise ValueError(f'faults: {exc}') from None
-    _check_fault_types(faults)
-    return faults if faults.active else None
-
-
-def _range(lo, hi):
-    return [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]
+from .interface import split_stamp
+from .interface import TRUTH_FIELDS
+from .interface import truth_layout
+from .parameters import declare_node_parameters
+from .runtime import run_node
+from .wire import Wire
+from .wire import WireError
 
 
 class SimNode(Node):
@@ -183,32 +95,33 @@ class SimNode(Node):
     def __init__(self, **kwargs):
         """Declare parameters, build the World and the topics, start the chosen mode."""
         super().__init__('sim', **kwargs)
-        self._declare_parameters()
-        get = self.get_parameter
-        self.mode = get('mode').value
-        if self.mode not in MODES:
-            raise ValueError(f'mode: expected one of {", ".join(MODES)}, got {self.mode!r}')
-        joints = tuple(get('joints').value)
+        try:
+            values = declare_node_parameters(self, 'sim')
+            self.faults = parse_faults(values['faults'])
+        except (ConfigError, FaultError) as exc:
+            raise ValueError(str(exc)) from None
+        self.mode = values['mode']
+        joints = values['joints']
         if sorted(joints) != sorted(EFFORT_JOINTS):
             raise ValueError(f'joints: expected an order of {", ".join(EFFORT_JOINTS)}, '
                              f'got {list(joints)}')
         self.joints = joints
-        self.faults = parse_faults(get('faults').value)
         self._inject = None if self.faults is None else FaultInjector(self.faults)
         # world effort j is command value _from_command[j]
         self._from_command = [joints.index(n) for n in EFFORT_JOINTS]
-        self.scenario_path = get('scenario').value
+        self.scenario_path = values['scenario'] or package_file(
+            'config', 'scenarios', 'paper.yaml')
         self.scenario = load_scenario(self.scenario_path)
         self.world = World(self.scenario)
         self.dt = self.world.dt
-        self.command_timeout = get('command_timeout').value
-        self.lockstep_timeout = get('lockstep_timeout').value
-        self._clock_period_ns = round(get('clock_period').value * 1e9)
-        self.truth_batch = get('ground_truth_batch').value
+        self.command_timeout = values['command_timeout']
+        self.lockstep_timeout = values['lockstep_timeout']
+        self._clock_period_ns = round(values['clock_period'] * 1e9)
+        self.truth_batch = values['ground_truth_batch']
         self.add_on_set_parameters_callback(self._on_set)
 
-        # Serialised CDR in and out (no message objects) if the middleware's is ours.
-        self.cdr = cdr_supported()
+        # One wire format for every message (serialised CDR or message objects).
+        self.wire = Wire(values['wire_format'])
         qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', qos)
         self._js_pub = self.create_publisher(JointState, '~/joint_states', qos)
@@ -217,30 +130,22 @@ class SimNode(Node):
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._truth_pub = None
         self._truth_rows = []             # ground truth not yet published, flat
-        self._truth_cdr = {}              # rows -> Float64ArrayCdr of that layout
-        if get('publish_ground_truth').value:
+        self._truth_writer = self.wire.rows_writer(truth_layout, len(TRUTH_FIELDS))
+        if values['publish_ground_truth']:
             self._truth_pub = self.create_publisher(Float64MultiArray, '~/ground_truth', 1000)
-        if self.cdr:
-            self.create_subscription(Float64MultiArray, '~/effort_commands',
-                                     self._on_command_cdr, qos, raw=True)
-        else:
-            self.create_subscription(Float64MultiArray, '~/effort_commands',
-                                     self._on_command, qos)
+        self._read_command = self.wire.reader(Float64MultiArray)
+        self.create_subscription(Float64MultiArray, '~/effort_commands', self._on_command,
+                                 qos, raw=self.wire.raw)
         self.create_service(Trigger, '~/reset', self._on_reset)
 
         self._clock_msg = ClockMsg()      # the sim time of the state being published
         self._clock_sent_ns = None        # the last /clock published
-        self._js = JointState()
         self._js_names = None
-        self._odom = Odometry()
-        self._odom.header.frame_id = get('odom_frame').value
-        self._odom.child_frame_id = get('base_frame').value
-        self._wrench = WrenchStamped()
-        self._wrench.header.frame_id = get('sensor_frame').value
-        self._js_cdr = None               # JointStateCdr of self._js_names
-        self._odom_cdr = OdometryCdr(self._odom.header.frame_id, self._odom.child_frame_id)
-        self._wrench_cdr = WrenchStampedCdr(self._wrench.header.frame_id)
-        self._state_cdr = None            # (joint states, odom, wrench) serialised
+        self._js_writer = None            # joint-state writer of self._js_names
+        self._odom_writer = self.wire.odometry_writer(values['odom_frame'],
+                                                      values['base_frame'])
+        self._wrench_writer = self.wire.wrench_writer(values['sensor_frame'])
+        self._state_msgs = None           # (joint states, odom, wrench) to publish
 
         self.counters = {'steps': 0, 'commands': 0, 'refused_non_finite': 0,
                          'refused_length': 0, 'lockstep_timeouts': 0,
@@ -263,51 +168,12 @@ class SimNode(Node):
             self.create_timer(self.dt, self._realtime_tick, clock=self._wall)
         self.create_timer(1.0, self._publish_diagnostics, clock=self._wall)
         self.get_logger().info(
-            f'sim ready: {self.mode}, scenario {self.scenario_path}, dt {self.dt} s')
+            f'sim ready: {self.mode}, scenario {self.scenario_path}, dt {self.dt} s, '
+            f'wire format {self.wire.format}')
         if self.faults is not None:
             self.get_logger().warning(f'fault injection: {self.faults}')
 
     # -- parameters ----------------------------------------------------------
-    def _declare_parameters(self):
-        ro = {'read_only': True}
-        self.declare_parameter('scenario', package_file('config', 'scenarios', 'paper.yaml'),
-                               ParameterDescriptor(description='scenario YAML file', **ro))
-        self.declare_parameter('mode', 'lockstep', ParameterDescriptor(
-            description='lockstep: one physics step per command for the state just '
-                        'published; realtime: step on a wall-clock timer at dt',
-            additional_constraints='one of: lockstep, realtime', **ro))
-        self.declare_parameter('command_timeout', 0.05, ParameterDescriptor(
-            description='hold the last valid command at most this long (sim s), then zero '
-                        'efforts; 0 holds it forever', floating_point_range=_range(0.0, 60.0)))
-        self.declare_parameter('lockstep_timeout', 1.0, ParameterDescriptor(
-            description='lockstep: step without a command after waiting this long (wall s); '
-                        '0 waits forever', floating_point_range=_range(0.0, 3600.0)))
-        self.declare_parameter('joints', list(EFFORT_JOINTS), ParameterDescriptor(
-            description='joint names in the order of the values of ~/effort_commands', **ro))
-        self.declare_parameter('odom_frame', 'odom', ParameterDescriptor(
-            description='frame_id of ~/odom', **ro))
-        self.declare_parameter('base_frame', 'base_link', ParameterDescriptor(
-            description='child_frame_id of ~/odom (the axle-centre frame, x forward)', **ro))
-        self.declare_parameter('sensor_frame', 'tip_ft_sensor', ParameterDescriptor(
-            description='frame_id of ~/wrench', **ro))
-        self.declare_parameter('publish_ground_truth', False, ParameterDescriptor(
-            description='publish ~/ground_truth (what only the simulator knows) each step; '
-                        'lockstep then also waits for its subscriber', **ro))
-        self.declare_parameter('clock_period', 0.0, ParameterDescriptor(
-            description='publish /clock when sim time has advanced at least this much (s) '
-                        'since the last one, and whenever it goes back; 0 publishes every '
-                        "step. Keep it well under the controller's state_timeout",
-            floating_point_range=_range(0.0, 1.0), **ro))
-        self.declare_parameter('ground_truth_batch', 1, ParameterDescriptor(
-            description='steps of ~/ground_truth per message: 1 sends each step (layout '
-                        '[fields]); n > 1 sends n steps at once (layout [steps, fields]), '
-                        'none left out',
-            integer_range=[IntegerRange(from_value=1, to_value=TRUTH_BATCH_MAX, step=1)],
-            **ro))
-        self.declare_parameter('faults', '', ParameterDescriptor(
-            description='fault injection: a YAML mapping of mobman_experiment.faults.Faults '
-                        "keys, e.g. '{force_noise_std: 0.5, state_loss: 0.2}'; '' none", **ro))
-
     def _on_set(self, parameters):
         for p in parameters:
             if p.name == 'command_timeout':
@@ -349,20 +215,14 @@ class SimNode(Node):
                 f'{self.counters["refused_non_finite"]}, length '
                 f'{self.counters["refused_length"]})')
 
-    def _on_command_cdr(self, data):
+    def _on_command(self, data):
         try:
-            values = decode_float64_array(data)
-        except (CdrError, struct.error):
-            try:
-                values = deserialize_message(data, Float64MultiArray).data
-            except Exception as exc:     # noqa: B902 - whatever rclpy raises: drop it
-                self.get_logger().warning(f'effort command not readable: {exc}',
-                                          throttle_duration_sec=1.0)
-                return
+            values = self._read_command(data)
+        except WireError as exc:
+            self.get_logger().warning(f'effort command not readable: {exc}',
+                                      throttle_duration_sec=1.0)
+            return
         self._on_command_values(values)
-
-    def _on_command(self, msg):
-        self._on_command_values(msg.data)
 
     def _on_command_values(self, data):
         tau = self._parse(data)
@@ -444,9 +304,9 @@ class SimNode(Node):
             self._publish_faulty_state()
             return
         r = read_sensors(self.world)
-        stamp = seconds_to_stamp(r.t, self._clock_msg.clock)
+        self._set_clock(r.t)
         self._truth_sent = False
-        self._fill(r, stamp)
+        self._fill(r, split_stamp(r.t))
         if self.mode == 'realtime' or self._started:
             self._send()
             self._waiting = self.mode == 'lockstep'
@@ -476,10 +336,10 @@ class SimNode(Node):
         running = self.mode == 'realtime' or self._started
         while True:
             r, received = self._received()
-            seconds_to_stamp(r.t, self._clock_msg.clock)
+            self._set_clock(r.t)
             self._truth_sent = False
             if received is not None:
-                self._fill(received, seconds_to_stamp(received.t, Time()))
+                self._fill(received, split_stamp(received.t))
                 if running:
                     self._send()
                     self._waiting = self.mode == 'lockstep'
@@ -494,36 +354,22 @@ class SimNode(Node):
             self._waiting = False
             self._step_once()
 
+    def _set_clock(self, t):
+        """Set the sim time of the state being published (the next /clock)."""
+        clock = self._clock_msg.clock
+        clock.sec, clock.nanosec = split_stamp(t)
+
     def _fill(self, r, stamp):
-        """Make the state messages of readings ``r`` (serialised, or message objects)."""
+        """Write the state messages of readings ``r`` with ``stamp`` = (sec, nanosec)."""
         if r.joint_names != self._js_names:
             self._js_names = r.joint_names
-            self._js.name = list(r.joint_names)
-            self._js_cdr = JointStateCdr(r.joint_names) if self.cdr else None
-        if self.cdr:
-            sec, nanosec = stamp.sec, stamp.nanosec
-            self._state_cdr = (
-                self._js_cdr.pack(sec, nanosec, r.joint_positions, r.joint_velocities,
-                                  r.joint_efforts),
-                self._odom_cdr.pack(sec, nanosec, r.base_pose, r.base_twist),
-                self._wrench_cdr.pack(sec, nanosec, r.wrench_force, r.wrench_torque))
-            return
-        js, odom, wrench = self._js, self._odom, self._wrench
-        js.header.stamp = stamp
-        odom.header.stamp = stamp
-        wrench.header.stamp = stamp
-        js.position = array('d', r.joint_positions)
-        js.velocity = array('d', r.joint_velocities)
-        js.effort = array('d', r.joint_efforts)
-        pose = odom.pose.pose
-        (pose.position.x, pose.position.y, pose.position.z, pose.orientation.x,
-         pose.orientation.y, pose.orientation.z, pose.orientation.w) = r.base_pose
-        tw = odom.twist.twist
-        (tw.linear.x, tw.linear.y, tw.linear.z,
-         tw.angular.x, tw.angular.y, tw.angular.z) = r.base_twist
-        w = wrench.wrench
-        w.force.x, w.force.y, w.force.z = r.wrench_force
-        w.torque.x, w.torque.y, w.torque.z = r.wrench_torque
+            self._js_writer = self.wire.joint_state_writer(r.joint_names)
+        sec, nanosec = stamp
+        self._state_msgs = (
+            self._js_writer.pack(sec, nanosec, r.joint_positions, r.joint_velocities,
+                                 r.joint_efforts),
+            self._odom_writer.pack(sec, nanosec, r.base_pose, r.base_twist),
+            self._wrench_writer.pack(sec, nanosec, r.wrench_force, r.wrench_torque))
 
     def _send(self):
         now = time.monotonic()
@@ -531,10 +377,7 @@ class SimNode(Node):
             self._published_at = now
         self._republished_at = now
         self._send_clock()
-        if self.cdr:
-            js, odom, wrench = self._state_cdr
-        else:
-            js, odom, wrench = self._js, self._odom, self._wrench
+        js, odom, wrench = self._state_msgs
         self._js_pub.publish(js)
         self._odom_pub.publish(odom)
         self._wrench_pub.publish(wrench)
@@ -570,8 +413,7 @@ class SimNode(Node):
         if not rows or self._truth_pub is None:
             return
         self._truth_rows = []
-        publish_rows(self._truth_pub, rows, len(TRUTH_FIELDS), truth_layout, self._truth_cdr,
-                     self.cdr)
+        self._truth_pub.publish(self._truth_writer.pack(rows))
 
     def _publish_diagnostics(self):
         c = self.counters

@@ -13,18 +13,22 @@
 # limitations under the License.
 
 """
-Faults injected between the world's sensors and the law, for the in-process runner.
+Faults between the world's sensors and the controller, beside the sensor model.
 
 Scenario-level faults (masses, the disturbance, the surface's stiffness or
 alpha) are scenario overrides; the ones here act on what the controller
 receives or on the tool: sensor noise and bias, a dropped or frozen force
-sensor, lost and delayed state, and a bump that lifts the tip.
+sensor, lost and delayed state, and a bump that lifts the tip. The
+in-process runner and the simulator node apply them with the same
+:class:`FaultInjector` to the same SensorReadings.
 """
 
 from collections import deque
 from dataclasses import dataclass, fields, replace
 import math
 import random
+
+import yaml
 
 
 class FaultError(ValueError):
@@ -50,28 +54,76 @@ class Faults:
         return self != Faults(seed=self.seed)
 
 
+def _real(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _whole(v):
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _numbers(key, value, n=None):
+    """Return value as a tuple of finite numbers (n of them, if given), or raise FaultError."""
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, '__len__'):
+        raise FaultError(f'faults.{key}: expected a list of numbers, got {value!r}')
+    if not all(_real(v) for v in value):
+        raise FaultError(f'faults.{key}: expected finite numbers, got {list(value)!r}')
+    if n is not None and len(value) != n:
+        raise FaultError(f'faults.{key}: expected {n} numbers, got {len(value)}')
+    return tuple(value)
+
+
 def faults_from_dict(raw):
-    """Build Faults from a mapping, refusing unknown keys and bad values."""
-    raw = dict(raw or {})
+    """Build Faults from a mapping, refusing unknown keys and bad values (naming the key)."""
+    if raw is None:
+        raw = {}
+    if not isinstance(raw, dict):
+        raise FaultError(f'faults: expected a mapping of fault keys, got {raw!r}')
     names = {f.name for f in fields(Faults)}
-    unknown = sorted(set(raw) - names)
+    unknown = sorted(str(k) for k in set(raw) - names)
     if unknown:
         raise FaultError(f'faults: unknown key(s): {", ".join(unknown)}')
-    f = replace(Faults(), **{k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()})
-    if not (f.force_noise_std >= 0.0 and math.isfinite(f.force_noise_std)):
-        raise FaultError('faults.force_noise_std: must be a finite number >= 0')
-    if len(f.force_bias) != 3:
-        raise FaultError('faults.force_bias: expected 3 numbers')
+    values = dict(raw)
+    for key in ('force_noise_std', 'state_loss'):
+        if key in values and not _real(values[key]):
+            raise FaultError(f'faults.{key}: expected a finite number, got {values[key]!r}')
+    for key in ('state_delay', 'seed'):
+        if key in values and not _whole(values[key]):
+            raise FaultError(f'faults.{key}: expected a whole number, got {values[key]!r}')
+    if 'force_bias' in values:
+        values['force_bias'] = _numbers('force_bias', values['force_bias'], 3)
     for key, n in (('force_drop', 2), ('force_freeze', 2), ('bump', 3)):
-        v = getattr(f, key)
+        if key not in values:
+            continue
+        v = values[key] = _numbers(key, values[key])
         if v and (len(v) != n or not v[0] <= v[1]):
             raise FaultError(f'faults.{key}: expected [t0, t1{", force" if n == 3 else ""}] '
                              'with t0 <= t1')
+    f = replace(Faults(), **values)
+    if not f.force_noise_std >= 0.0:
+        raise FaultError('faults.force_noise_std: must be a finite number >= 0')
     if not 0.0 <= f.state_loss < 1.0:
         raise FaultError('faults.state_loss: must be in [0, 1)')
-    if not (isinstance(f.state_delay, int) and f.state_delay >= 0):
+    if f.state_delay < 0:
         raise FaultError('faults.state_delay: must be a whole number of steps >= 0')
     return f
+
+
+def parse_faults(text):
+    """
+    Return the Faults of a YAML mapping given as text, or None for none ('', '{}').
+
+    What ``--faults`` and the simulator node's ``faults`` parameter take.
+    Raises FaultError naming the key of a bad entry.
+    """
+    if text is None or not str(text).strip():
+        return None
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise FaultError(f'faults: not valid YAML: {exc}') from None
+    faults = faults_from_dict(raw)
+    return faults if faults.active else None
 
 
 def _inside(t, window):

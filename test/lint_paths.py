@@ -20,7 +20,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 LINT_PATHS = [
     os.path.join(ROOT, p)
-    for p in ('mobman_control', 'mobman_sim', 'mobman_experiment', 'test',
+    for p in ('mobman_control', 'mobman_sim', 'mobman_ros', 'mobman_experiment', 'test',
               'launch', 'setup.py')
     if os.path.exists(os.path.join(ROOT, p))
 ]

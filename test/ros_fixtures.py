@@ -74,7 +74,7 @@ def executor_with(context, *nodes):
 @contextlib.contextmanager
 def controller_and_client(domain, client_name):
     """Yield (executor, controller, client): a ControllerNode and a plain node on domain."""
-    from mobman_control.controller_node import ControllerNode
+    from mobman_ros.controller_node import ControllerNode
     from rclpy.node import Node
     with ros_context(domain) as context:
         controller = ControllerNode(context=context)

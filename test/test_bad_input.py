@@ -36,16 +36,18 @@ from hypothesis import given
 from hypothesis import HealthCheck
 from hypothesis import settings
 from hypothesis import strategies as st
-from mobman_control.controller_node import ControllerNode
-from mobman_control.controller_node import JOINTS
+from mobman_ros.cdr import Float64ArrayDecoder
+from mobman_ros.controller_node import ControllerNode
+from mobman_ros.interface import JOINTS
+from mobman_ros.sim_node import SimNode
 from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import paper_scenario_path
 from mobman_sim.sensors import read_sensors
-from mobman_sim.sim_node import SimNode
 from mobman_sim.world import World
 from nav_msgs.msg import Odometry
 import pytest
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 from rclpy.time import Time
 from ros_fixtures import domain_id
 from ros_fixtures import ros_context
@@ -75,8 +77,11 @@ class Recorder:
         self.sent = []
 
     def publish(self, msg):
-        """Record a copy of the message's data or status."""
-        self.sent.append(list(msg.data) if hasattr(msg, 'data') else msg)
+        """Record a copy of the message's data (serialised or not) or status."""
+        if isinstance(msg, bytes):
+            self.sent.append(list(Float64ArrayDecoder()(msg)))
+        else:
+            self.sent.append(list(msg.data) if hasattr(msg, 'data') else msg)
 
     def get_subscription_count(self):
         """Return 1: somebody listens."""
@@ -148,7 +153,7 @@ def feed(node, msgs, order=(0, 1, 2)):
     handlers = (node._on_joint_states, node._on_odom, node._on_wrench)
     n = len(node._cmd_pub.sent)
     for i in order:
-        handlers[i](msgs[i])
+        handlers[i](serialize_message(msgs[i]))     # as a raw subscription gets it
     return node._cmd_pub.sent[n:]
 
 
@@ -440,7 +445,7 @@ def test_sim_applies_only_finite_efforts_within_limits(sim, data):
     """NaN/inf, wrong length, huge values: refused or clipped, and counted."""
     before = dict(sim.counters)
     held = list(sim._held)
-    sim._on_command(Float64MultiArray(data=data))
+    sim._on_command(serialize_message(Float64MultiArray(data=data)))
     c = sim.counters
     changed = {k for k in c if c[k] != before[k]}
     if len(data) != 5:
@@ -477,14 +482,12 @@ def _corrupt(data, draw):
 @given(data=st.data())
 def test_controller_raw_callbacks_take_corrupted_bytes(controller, readings, data):
     """Bytes of the three state messages, corrupted: no exception, one safe answer at most."""
-    from rclpy.serialization import serialize_message
-    assert controller.cdr
+    assert controller.wire.raw
     ns = next_ns(controller)
     raw = [serialize_message(m) for m in good_messages(readings, ns)]
     which = data.draw(st.sets(st.integers(0, 2), min_size=1))
     raw = [_corrupt(b, data.draw) if i in which else b for i, b in enumerate(raw)]
-    handlers = (controller._on_joint_states_cdr, controller._on_odom_cdr,
-                controller._on_wrench_cdr)
+    handlers = (controller._on_joint_states, controller._on_odom, controller._on_wrench)
     n = len(controller._cmd_pub.sent)
     for i in data.draw(st.permutations([0, 1, 2])):
         handlers[i](raw[i])
@@ -500,10 +503,9 @@ def test_controller_raw_callbacks_take_corrupted_bytes(controller, readings, dat
 @given(data=st.data())
 def test_sim_raw_command_takes_corrupted_bytes(sim, data):
     """A corrupted effort command in CDR: refused or held, applied efforts finite and limited."""
-    from rclpy.serialization import serialize_message
-    assert sim.cdr
+    assert sim.wire.raw
     good = serialize_message(Float64MultiArray(data=[1.0, -1.0, 2.0, 0.5, 3.0]))
-    sim._on_command_cdr(_corrupt(good, data.draw))
+    sim._on_command(_corrupt(good, data.draw))
     sim._advance()
     applied = sim.world.state().applied_efforts
     limits = sim.world.effort_limits

@@ -17,9 +17,9 @@
 import math
 
 from mobman_control.params import load_config
-from mobman_experiment.cli import default_path
 from mobman_experiment.runner import run
 from mobman_sim.scenario import load_scenario
+from mobman_sim.share import package_file as default_path
 import numpy as np
 import pytest
 

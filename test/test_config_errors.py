@@ -29,19 +29,23 @@ from hypothesis import given
 from hypothesis import HealthCheck
 from hypothesis import settings
 from hypothesis import strategies as st
+from mobman_control.params import check_node_values
+from mobman_control.params import check_value
 from mobman_control.params import ConfigError
+from mobman_control.params import LAW_SCHEMA
 from mobman_control.params import load_config
+from mobman_control.params import load_parameters
 from mobman_control.params import make_config
-from mobman_control.params import SCHEMA
+from mobman_control.params import NODE_SCHEMA
 from mobman_control.params import SPECS
 from mobman_control.params import to_yaml
-from mobman_control.ros_params import package_file
-from mobman_control.ros_params import read_values
 from mobman_experiment.sweep import load_sweep
 from mobman_experiment.sweep import SweepError
+from mobman_ros.parameters import read_values
 from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import paper_scenario_path
 from mobman_sim.scenario import ScenarioError
+from mobman_sim.share import package_file
 import pytest
 from ros_fixtures import controller_and_client
 from ros_fixtures import domain_id
@@ -120,7 +124,8 @@ def out_of_range_values(spec):
     return out
 
 
-@pytest.mark.parametrize('spec', [s for s in SCHEMA if s.type != 'bool'], ids=lambda s: s.name)
+@pytest.mark.parametrize('spec', [s for s in LAW_SCHEMA if s.type != 'bool'],
+                         ids=lambda s: s.name)
 def test_every_out_of_range_value_is_named(spec):
     """Each numeric entry of the schema refuses values beyond its range, naming itself."""
     for bad in out_of_range_values(spec):
@@ -147,11 +152,26 @@ def test_cross_rule_depends_on_adaptive_projection(tmp_path):
     assert load_config(path).surface_initial == 0.9
 
 
-def test_node_only_keys_are_left_to_the_node(tmp_path):
-    """use_sim_time, scenario, ... belong to the node: load_config skips them."""
+def test_node_keys_are_checked_as_the_node_checks_them(tmp_path):
+    """use_sim_time and the node's own keys load; a bad one is refused naming it."""
     path = write(tmp_path, controller_yaml({'use_sim_time': True, 'state_timeout': 0.5,
+                                            'state_batch': 20, 'wire_format': 'messages',
                                             'k0': 7.0}))
     assert load_config(path).k0 == 7.0
+    for key, bad in (('state_batch', 0), ('state_batch', 2.5), ('wire_format', 'xml'),
+                     ('joints', ['a', 'a', 'b', 'c', 'd']), ('state_timeout', 0.0),
+                     ('no_such_key', 1.0), ('mode', 'lockstep')):
+        assert key in config_error(tmp_path, controller_yaml({key: bad})), key
+
+
+@pytest.mark.parametrize('spec', [s for s in NODE_SCHEMA if s.type not in ('bool', 'string')],
+                         ids=lambda s: f'{s.scope}.{s.name}')
+def test_node_entries_refuse_values_beyond_their_range(spec):
+    """Each numeric or list entry of the nodes refuses a bad value, naming itself."""
+    bad = ['x'] if spec.size is not None else [spec.hi * 2.0 + 1.0, math.nan, 'x']
+    for value in bad:
+        with pytest.raises(ConfigError, match=spec.name):
+            check_value(spec, value)
 
 
 def test_repeated_key_is_refused(tmp_path):
@@ -211,12 +231,17 @@ def test_random_files_are_applied_whole_or_refused_naming_a_key(tmp_path, params
         assert getattr(config, name) == as_schema(SPECS[name], value)
 
 
-def test_to_yaml_round_trips_every_committed_file():
+def test_to_yaml_round_trips_every_committed_file(tmp_path):
     """The two committed files load, and what to_yaml writes loads back the same."""
     for name in ('controller.yaml', 'controller_paper.yaml'):
         config = load_config(package_file('config', name))
-        again = yaml.safe_load(to_yaml(config.as_dict()))['controller']['ros__parameters']
-        assert make_config(again).as_dict() == config.as_dict()
+        text = to_yaml(config.as_dict())
+        again = yaml.safe_load(text)['controller']['ros__parameters']
+        values = check_node_values('controller', again)        # what the node would take
+        assert make_config({k: v for k, v in values.items() if k in SPECS}).as_dict() == \
+            config.as_dict()
+        path = write(tmp_path, text)
+        assert load_parameters(path, 'controller') == values
 
 
 # -- scenario files ---------------------------------------------------------------------

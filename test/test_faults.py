@@ -17,8 +17,8 @@
 import json
 import os
 
-from mobman_experiment.faults import FaultError, FaultInjector, faults_from_dict
 from mobman_experiment.sweep import load_sweep, run_sweep, SweepError
+from mobman_sim.sensor_faults import FaultError, FaultInjector, faults_from_dict
 from mobman_sim.sensors import SensorReadings
 import pytest
 

@@ -29,11 +29,11 @@ from mobman_control.measurement import (contact_force_world, from_sensors, measu
                                         Measurement, MeasurementError, new_measurement,
                                         yaw_from_quaternion)
 from mobman_control.params import load_config
-from mobman_experiment.cli import default_path
 from mobman_experiment.recorder import Recorder
 from mobman_experiment.runner import desired_q, measurement_of, run
 from mobman_sim.scenario import load_scenario
 from mobman_sim.sensors import read_sensors, SensorReadings
+from mobman_sim.share import package_file as default_path
 from mobman_sim.world import EFFORT_JOINTS, World
 import numpy as np
 import pytest

@@ -41,9 +41,9 @@ from mobman_control.law_setup import law_setup
 from mobman_control.measurement import Measurement
 from mobman_control.measurement import MeasurementError
 from mobman_control.params import load_config
-from mobman_control.ros_params import package_file
 from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import paper_scenario_path
+from mobman_sim.share import package_file
 import numpy as np
 import pytest
 

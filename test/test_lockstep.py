@@ -27,18 +27,18 @@ by that rounding (float noise).
 import math
 import os
 
-from mobman_control.controller_node import STATE_FIELDS
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
-from mobman_control.ros_params import package_file
 from mobman_experiment.demo import fill_recorder
 from mobman_experiment.demo import run_over_ros
 from mobman_experiment.metrics import compute_metrics
 from mobman_experiment.runner import measurement_of
 from mobman_experiment.runner import run
+from mobman_ros.interface import STATE_FIELDS
 from mobman_sim.scenario import load_scenario
 from mobman_sim.sensors import read_sensors
+from mobman_sim.share import package_file
 from mobman_sim.world import World
 
 import numpy as np

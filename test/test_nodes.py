@@ -23,7 +23,6 @@ serialisation (hypothesis), and so are the batched ~/state and
 ~/ground_truth, the thinned /clock and the message-object fallback.
 """
 
-from array import array
 import math
 import struct
 import subprocess
@@ -32,27 +31,22 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
-from hypothesis import given
-from hypothesis import settings
-from hypothesis import strategies as st
-from mobman_control import controller_node as controller_module
-from mobman_control import node_main
-from mobman_control.controller_node import ControllerNode
-from mobman_control.controller_node import StampSynchronizer
-from mobman_control.controller_node import STATE_FIELDS
-from mobman_control.ros_params import package_file
 from mobman_experiment.demo import rows_of
-from mobman_sim import sim_node as sim_module
+from mobman_ros import wire
+from mobman_ros.cdr import CdrError
+from mobman_ros.controller_node import ControllerNode
+from mobman_ros.interface import STATE_FIELDS
+from mobman_ros.sim_node import SimNode
+from mobman_ros.stamp_sync import StampSynchronizer
 from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import paper_scenario_path
 from mobman_sim.sensors import read_sensors
-from mobman_sim.sim_node import SimNode
+from mobman_sim.share import package_file
 from mobman_sim.world import World
 from nav_msgs.msg import Odometry
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.serialization import deserialize_message
 from rclpy.serialization import serialize_message
 from ros_fixtures import call
 from ros_fixtures import domain_id
@@ -65,7 +59,6 @@ from ros_fixtures import spin_until
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-from std_msgs.msg import MultiArrayDimension
 from std_srvs.srv import Trigger
 
 pytestmark = pytest.mark.ros
@@ -358,7 +351,7 @@ def test_sim_in_its_own_process_serves_a_controller():
     """The simulator in a child process (python -m); the controller here drives it."""
     domain = domain_id(14)
     proc = subprocess.Popen(
-        [sys.executable, '-m', 'mobman_sim.sim_node', '--ros-args', '-p',
+        [sys.executable, '-m', 'mobman_ros.sim_node', '--ros-args', '-p',
          'lockstep_timeout:=5.0'], env=ros_env(domain), stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT, text=True)
     try:
@@ -396,127 +389,15 @@ def test_controller_with_the_sim_in_realtime_mode():
             assert sim.world.ground_truth().in_contact
 
 
-# -- the CDR codec of the hot path (mobman_control.node_main) -----------------------------
 def bits(values):
     """Return the IEEE bits of floats: NaN, -0.0 and all compare exactly."""
     return struct.pack(f'<{len(values)}d', *values)
 
 
-doubles_st = st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=7)
-text_st = st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\x00'),
-                  max_size=12)
-stamp_st = st.tuples(st.integers(-2 ** 31, 2 ** 31 - 1), st.integers(0, 2 ** 32 - 1))
-
-
-def test_the_codec_agrees_with_rclpy_here():
-    """The start-up check passes with this middleware: both nodes use the codec."""
-    assert node_main.cdr_supported()
-
-
-@settings(max_examples=150, deadline=None)
-@given(names=st.lists(text_st, max_size=6), frame=text_st, stamp=stamp_st,
-       pos=doubles_st, vel=doubles_st, eff=doubles_st)
-def test_joint_state_cdr_is_rclpys(names, frame, stamp, pos, vel, eff):
-    """Decoding rclpy's bytes gives the message's values; rclpy reads the encoder's bytes."""
-    msg = JointState(name=names, position=pos, velocity=vel, effort=eff)
-    msg.header.frame_id = frame
-    msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
-    ns, got_names, got_pos, got_vel = node_main.decode_joint_state(serialize_message(msg))
-    assert ns == stamp[0] * 1_000_000_000 + stamp[1]
-    assert got_names == tuple(names) and bits(got_pos) == bits(pos)
-    assert bits(got_vel) == bits(vel)
-    n = len(names)
-    pos, vel, eff = (pos + [0.0] * n)[:n], (vel + [1.0] * n)[:n], (eff + [2.0] * n)[:n]
-    back = deserialize_message(node_main.JointStateCdr(names, frame).pack(
-        *stamp, pos, vel, eff), JointState)
-    assert (back.header.stamp.sec, back.header.stamp.nanosec) == stamp
-    assert back.header.frame_id == frame and list(back.name) == names
-    assert bits(back.position) == bits(pos) and bits(back.velocity) == bits(vel)
-    assert bits(back.effort) == bits(eff)
-
-
-@settings(max_examples=100, deadline=None)
-@given(frames=st.tuples(text_st, text_st), stamp=stamp_st,
-       values=st.lists(st.floats(allow_nan=True), min_size=13, max_size=13),
-       cov=st.floats(allow_nan=True))
-def test_odometry_and_wrench_cdr_are_rclpys(frames, stamp, values, cov):
-    """Pose, twist, force and torque read back bit for bit, whatever the frames and stamp."""
-    pose, twist = tuple(values[:7]), tuple(values[7:])
-    odom = Odometry()
-    odom.header.frame_id, odom.child_frame_id = frames
-    odom.header.stamp.sec, odom.header.stamp.nanosec = stamp
-    p, o, t = odom.pose.pose.position, odom.pose.pose.orientation, odom.twist.twist
-    p.x, p.y, p.z, o.x, o.y, o.z, o.w = pose
-    t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z = twist
-    odom.pose.covariance[:] = cov
-    odom.twist.covariance[5] = cov
-    ns, got_frames, got_pose, got_twist = node_main.decode_odometry(serialize_message(odom))
-    assert ns == stamp[0] * 1_000_000_000 + stamp[1]
-    assert got_frames == tuple(frames)
-    assert bits(got_pose) == bits(pose) and bits(got_twist) == bits(twist)
-    back = deserialize_message(node_main.OdometryCdr(*frames).pack(*stamp, pose, twist),
-                               Odometry)
-    assert (back.header.frame_id, back.child_frame_id) == frames
-    assert back.header.stamp.sec == stamp[0] and back.header.stamp.nanosec == stamp[1]
-    p, o, t = back.pose.pose.position, back.pose.pose.orientation, back.twist.twist
-    assert bits((p.x, p.y, p.z, o.x, o.y, o.z, o.w)) == bits(pose)
-    assert bits((t.linear.x, t.linear.y, t.linear.z,
-                 t.angular.x, t.angular.y, t.angular.z)) == bits(twist)
-
-    force, torque = pose[:3], twist[3:]
-    w = WrenchStamped()
-    w.header.frame_id = frames[0]
-    w.header.stamp.sec, w.header.stamp.nanosec = stamp
-    (w.wrench.force.x, w.wrench.force.y, w.wrench.force.z, w.wrench.torque.x,
-     w.wrench.torque.y, w.wrench.torque.z) = force + torque
-    ns, frame, got_f, got_m = node_main.decode_wrench_stamped(serialize_message(w))
-    assert frame == frames[0] and bits(got_f + got_m) == bits(force + torque)
-    back = deserialize_message(node_main.WrenchStampedCdr(frames[0]).pack(
-        *stamp, force, torque), WrenchStamped)
-    f, m = back.wrench.force, back.wrench.torque
-    assert back.header.frame_id == frames[0]
-    assert bits((f.x, f.y, f.z, m.x, m.y, m.z)) == bits(force + torque)
-
-
-@settings(max_examples=100, deadline=None)
-@given(dims=st.lists(st.tuples(text_st, st.integers(0, 2 ** 32 - 1),
-                               st.integers(0, 2 ** 32 - 1)), max_size=3),
-       data=st.lists(st.floats(allow_nan=True), max_size=40), as_array=st.booleans())
-def test_float64_array_cdr_is_rclpys(dims, data, as_array):
-    """Any layout and length: data read back bit for bit, the layout kept."""
-    msg = Float64MultiArray(data=data)
-    msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c) for a, b, c in dims]
-    msg.layout.data_offset = 3
-    assert bits(node_main.decode_float64_array(serialize_message(msg))) == bits(data)
-    values = array('d', data) if as_array else data
-    back = deserialize_message(node_main.Float64ArrayCdr(dims).pack(values),
-                               Float64MultiArray)
-    assert bits(back.data) == bits(data)
-    assert [(d.label, d.size, d.stride) for d in back.layout.dim] == dims
-
-
-def test_the_decoders_refuse_what_is_not_their_cdr():
-    """Another encapsulation, or a message cut short: CdrError or struct.error, no values."""
-    js = serialize_message(JointState(name=['a', 'b'], position=[1.0, 2.0],
-                                      velocity=[3.0, 4.0]))
-    odom = serialize_message(Odometry())
-    wrench = serialize_message(WrenchStamped())
-    cmd = serialize_message(Float64MultiArray(data=[1.0] * 5))
-    decoders = ((node_main.decode_joint_state, js), (node_main.decode_odometry, odom),
-                (node_main.decode_wrench_stamped, wrench),
-                (node_main.decode_float64_array, cmd))
-    for decode, data in decoders:
-        with pytest.raises(node_main.CdrError):
-            decode(b'\x00\x00' + data[2:])             # big-endian CDR: rclpy reads it
-        for cut in (8, len(data) // 2, len(data) - 12):
-            with pytest.raises((node_main.CdrError, struct.error)):
-                decode(data[:cut])
-
-
 def test_a_big_endian_state_still_reaches_the_controller(controller_graph, readings):
     """Bytes the decoders refuse go to rclpy's deserialiser: same cycle, same efforts."""
     executor, controller, probe = controller_graph
-    assert controller.cdr
+    assert controller.wire.raw
     stamp = controller.get_clock().now().to_msg()
     tau = send_and_wait(executor, probe, readings, stamp=stamp)
     controller.law.reset()
@@ -524,19 +405,19 @@ def test_a_big_endian_state_still_reaches_the_controller(controller_graph, readi
     n = len(probe.commands)
     js, odom, wrench = probe.messages(readings, stamp)
     seen = []
-    original = node_main.decode_odometry
+    original = controller._read_odom
 
     def refuse(data):
         seen.append(data)
-        raise node_main.CdrError('as if big-endian')
+        raise CdrError('as if big-endian')
 
-    controller_module.decode_odometry = refuse
+    controller._read_odom = wire._cdr_reader(Odometry, wire._odometry_values, refuse)
     try:
-        controller._on_joint_states_cdr(serialize_message(js))
-        controller._on_odom_cdr(serialize_message(odom))
-        controller._on_wrench_cdr(serialize_message(wrench))
+        controller._on_joint_states(serialize_message(js))
+        controller._on_odom(serialize_message(odom))
+        controller._on_wrench(serialize_message(wrench))
     finally:
-        controller_module.decode_odometry = original
+        controller._read_odom = original
     assert seen and spin_until(executor, lambda: len(probe.commands) > n, 2.0)
     assert probe.commands[n] == tau
 
@@ -602,16 +483,14 @@ def test_lockstep_with_a_thin_clock_and_batched_truth_loses_no_step():
     assert all(b - a == 5 * dt_ns for a, b in zip(clock, clock[1:])), clock[:10]
 
 
-def states_of_a_lockstep_run(domain, steps, cdr):
-    """Return the ~/state rows of ``steps`` lockstep steps with the codec on or off."""
-    with ros_context(domain) as context, pytest.MonkeyPatch.context() as mp:
-        if not cdr:
-            mp.setattr(controller_module, 'cdr_supported', lambda: False)
-            mp.setattr(sim_module, 'cdr_supported', lambda: False)
-        sim = SimNode(context=context)
+def states_of_a_lockstep_run(domain, steps, wire_format):
+    """Return the ~/state rows of ``steps`` lockstep steps in one wire format."""
+    with ros_context(domain) as context:
+        fmt = Parameter('wire_format', value=wire_format)
+        sim = SimNode(context=context, parameter_overrides=[fmt])
         controller = ControllerNode(context=context, cli_args=SIM_REMAPS, parameter_overrides=[
-            Parameter('use_sim_time', value=True), Parameter('state_batch', value=10)])
-        assert sim.cdr == controller.cdr == cdr
+            Parameter('use_sim_time', value=True), Parameter('state_batch', value=10), fmt])
+        assert sim.wire.format == controller.wire.format == wire_format
         rec = Node('state_recorder', context=context)
         states = []
         rec.create_subscription(Float64MultiArray, '/controller/state', states.append, 1000)
@@ -623,8 +502,8 @@ def states_of_a_lockstep_run(domain, steps, cdr):
 
 def test_the_message_object_path_gives_the_same_run():
     """With the codec off (another middleware), the lockstep run is the same, bit for bit."""
-    with_cdr = states_of_a_lockstep_run(domain_id(18), 100, cdr=True)
-    without = states_of_a_lockstep_run(domain_id(18), 100, cdr=False)
+    with_cdr = states_of_a_lockstep_run(domain_id(18), 100, 'cdr')
+    without = states_of_a_lockstep_run(domain_id(18), 100, 'messages')
     assert len(with_cdr) == len(without) == 100
     assert bits([v for row in with_cdr for v in row]) == bits([v for r in without for v in r])
 

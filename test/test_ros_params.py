@@ -21,14 +21,14 @@ Every change goes through the node's own parameter services (what
 
 import math
 
-from mobman_control.controller_node import ControllerNode
 from mobman_control.params import load_config
 from mobman_control.params import make_config
+from mobman_control.params import node_schema
 from mobman_control.params import SCHEMA
-from mobman_control.ros_params import descriptor
-from mobman_control.ros_params import package_file
-from mobman_control.ros_params import parameter_table
-from mobman_control.ros_params import read_values
+from mobman_ros.controller_node import ControllerNode
+from mobman_ros.parameters import descriptor
+from mobman_ros.parameters import read_values
+from mobman_sim.share import package_file
 import pytest
 from rcl_interfaces.msg import ParameterType
 from ros_fixtures import controller_and_client
@@ -61,6 +61,16 @@ def test_descriptors_follow_the_schema():
             assert d.floating_point_range[0].to_value == spec.hi
         elif spec.type == 'bool':
             assert d.type == ParameterType.PARAMETER_BOOL
+        elif spec.type == 'int':
+            assert d.type == ParameterType.PARAMETER_INTEGER
+            assert (d.integer_range[0].from_value, d.integer_range[0].to_value) == (
+                spec.lo, spec.hi)
+        elif spec.type == 'string':
+            assert d.type == ParameterType.PARAMETER_STRING
+            assert all(c in d.additional_constraints for c in spec.choices)
+        elif spec.element == 'string':
+            assert d.type == ParameterType.PARAMETER_STRING_ARRAY
+            assert str(spec.size) in d.additional_constraints
         else:
             assert d.type == ParameterType.PARAMETER_DOUBLE_ARRAY
             assert str(spec.size) in d.additional_constraints
@@ -69,7 +79,7 @@ def test_descriptors_follow_the_schema():
 def test_declared_with_defaults_and_config_file_matches(graph):
     """The node declares every schema parameter; the YAML file gives the same config."""
     _, controller, _ = graph
-    for spec in SCHEMA:
+    for spec in node_schema('controller'):
         assert controller.has_parameter(spec.name)
     assert make_config(read_values(controller)).as_dict() == load_config(CONFIG).as_dict()
 
@@ -164,11 +174,3 @@ def test_bool_and_node_parameters(graph):
     (res,) = set_parameters(executor, client, '/controller', {'state_timeout': 0.5})
     assert res.successful
     assert math.isclose(controller.get_parameter('state_timeout').value, 0.5)
-
-
-def test_docs_parameter_table_is_the_schema():
-    """The docs (ros.md) hold the table parameter_table() makes from the schema."""
-    path = package_file('docs', 'ros.md')
-    with open(path, encoding='utf-8') as f:
-        text = f.read()
-    assert parameter_table() in text, 'regenerate the table in docs/ros.md'

@@ -25,19 +25,19 @@ import subprocess
 import sys
 
 from geometry_msgs.msg import WrenchStamped
-from mobman_control.controller_node import ControllerNode
-from mobman_control.controller_node import STATE_FIELDS
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
-from mobman_control.ros_params import package_file
-from mobman_experiment.faults import FaultInjector
-from mobman_experiment.faults import faults_from_dict
 from mobman_experiment.runner import measurement_of
+from mobman_ros.controller_node import ControllerNode
+from mobman_ros.interface import STATE_FIELDS
+from mobman_ros.sim_node import SimNode
 from mobman_sim.scenario import load_scenario
+from mobman_sim.sensor_faults import FaultInjector
+from mobman_sim.sensor_faults import faults_from_dict
+from mobman_sim.sensor_faults import parse_faults
 from mobman_sim.sensors import read_sensors
-from mobman_sim.sim_node import parse_faults
-from mobman_sim.sim_node import SimNode
+from mobman_sim.share import package_file
 from mobman_sim.world import World
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -101,7 +101,7 @@ def test_sim_refuses_to_start_with_a_bad_faults_value():
             SimNode(context=context, parameter_overrides=[
                 Parameter('faults', value='{state_loss: 2.0}')])
     proc = subprocess.run(
-        [sys.executable, '-m', 'mobman_sim.sim_node', '--ros-args', '-p',
+        [sys.executable, '-m', 'mobman_ros.sim_node', '--ros-args', '-p',
          "faults:='{force_bias: [1.0, 2.0]}'"], env=ros_env(domain_id(5)),
         capture_output=True, text=True, timeout=30)
     assert proc.returncode != 0

@@ -1,0 +1,30 @@
+# The simulator node's parameters, with their defaults. Generated from
+# mobman_control/params.py (python -m mobman_control.params_docs).
+sim:
+  ros__parameters:
+    # scenario YAML file; '' is the package's config/scenarios/paper.yaml
+    scenario: ''
+    # lockstep: one physics step per command for the state just published; realtime: step on a wall-clock timer at dt
+    mode: 'lockstep'
+    # hold the last valid command at most this long (sim s), then zero efforts; 0 holds it forever
+    command_timeout: 0.05
+    # lockstep: step without a command after waiting this long (wall s); 0 waits forever
+    lockstep_timeout: 1.0
+    # joint names in the order of the values of ~/effort_commands
+    joints: ['wheel_left_joint', 'wheel_right_joint', 'arm_joint_1', 'arm_joint_2', 'arm_joint_3']
+    # frame_id of ~/odom
+    odom_frame: 'odom'
+    # child_frame_id of ~/odom (the axle-centre frame, x forward)
+    base_frame: 'base_link'
+    # frame_id of ~/wrench
+    sensor_frame: 'tip_ft_sensor'
+    # publish ~/ground_truth (what only the simulator knows) each step; lockstep then also waits for its subscriber
+    publish_ground_truth: false
+    # publish /clock when sim time has advanced at least this much (s) since the last one, and whenever it goes back; 0 publishes every step. Keep it well under the controller's state_timeout
+    clock_period: 0.0
+    # steps of ~/ground_truth per message: 1 sends each step (layout [fields]); n > 1 sends n steps at once (layout [steps, fields]), none left out
+    ground_truth_batch: 1
+    # fault injection: a YAML mapping of mobman_sim.sensor_faults.Faults keys, e.g. '{force_noise_std: 0.5, state_loss: 0.2}'; '' none
+    faults: ''
+    # how messages are written and read: cdr (serialised bytes with the package's codec), messages (rclpy message objects) or auto (cdr if its start-up self-check passes)
+    wire_format: 'auto'

@@ -1,0 +1,78 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+How a mobman node runs: its executor, its spin loop, its start-up and shutdown.
+
+Every process of the package that spins nodes (the two executables, the
+demo's observer, the benchmark) takes its executor from
+:func:`make_executor` and spins with :func:`spin`; the executables run
+through :func:`run_node`.
+"""
+
+import gc
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.task import Future
+
+
+def make_executor(context=None):
+    """Return rclpy's EventsExecutor (lower latency), or a SingleThreadedExecutor."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        return rclpy.executors.SingleThreadedExecutor(context=context)
+    return EventsExecutor(context=context)
+
+
+def spin(executor, until=None, period=0.1):
+    """
+    Spin until shutdown (or until ``until()`` is true), back in Python every ``period`` s.
+
+    EventsExecutor.spin ignores SIGINT here, so the loop returns to Python
+    regularly. Each call runs every callback that comes within its period
+    (a future that never completes): about 7 us less per callback than one
+    spin_once each.
+    """
+    never = Future()
+    context = executor.context
+    while context.ok() and (until is None or not until()):
+        executor.spin_until_future_complete(never, timeout_sec=period)
+
+
+def run_node(node_class, args=None):
+    """
+    Init rclpy, run one node of node_class until shutdown, clean up.
+
+    Once the node is built, everything made so far (modules, the node, its
+    world) is moved out of the garbage collector's way (``gc.freeze``): a full
+    collection then no longer walks tens of thousands of objects in the middle
+    of a control step.
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = node_class()
+        executor = make_executor()
+        executor.add_node(node)
+        gc.collect()
+        gc.freeze()
+        spin(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
