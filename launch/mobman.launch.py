@@ -16,7 +16,7 @@
 Start the simulator and the controller of mobman (ROS 2 Jazzy).
 
 ros2 launch mobman mobman.launch.py [mode:=realtime] [scenario:=FILE]
-    [controller_params:=FILE]
+    [controller_params:=FILE] [sim_params:=FILE]
 
 The controller runs on sim time (the simulator publishes /clock) and reads
 the simulator's topics through remappings.
@@ -37,6 +37,7 @@ def generate_launch_description():
     scenario = LaunchConfiguration('scenario')
     mode = LaunchConfiguration('mode')
     controller_params = LaunchConfiguration('controller_params')
+    sim_params = LaunchConfiguration('sim_params')
     return LaunchDescription([
         DeclareLaunchArgument(
             'scenario', default_value=os.path.join(share, 'config', 'scenarios', 'paper.yaml'),
@@ -47,9 +48,12 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'controller_params', default_value=os.path.join(share, 'config', 'controller.yaml'),
             description='controller parameters (ros__parameters YAML keyed by controller)'),
+        DeclareLaunchArgument(
+            'sim_params', default_value=os.path.join(share, 'config', 'sim.yaml'),
+            description='simulator parameters (ros__parameters YAML keyed by sim)'),
         Node(
             package='mobman', executable='sim', name='sim', output='screen',
-            parameters=[{'scenario': scenario, 'mode': mode}]),
+            parameters=[sim_params, {'scenario': scenario, 'mode': mode}]),
         Node(
             package='mobman', executable='controller', name='controller', output='screen',
             parameters=[controller_params, {'scenario': scenario, 'use_sim_time': True}],
