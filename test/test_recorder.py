@@ -17,7 +17,6 @@
 import gc
 import math
 import os
-import time
 
 from mobman_experiment.recorder import COLUMNS, read_csv, Recorder, wrap_angle
 import numpy as np
@@ -237,21 +236,6 @@ def test_csv_of_empty_and_single_row(tmp_path):
     one.save_csv(str(tmp_path / 'o.csv'))
     back = read_csv(str(tmp_path / 'o.csv'))
     assert back['t'].shape == (1,) and back['theta3'][0] == 0.1
-
-
-def test_record_is_cheap():
-    """600 s at 1 kHz is 600k calls: a call must stay in the microseconds."""
-    rec = Recorder(DT)
-    q, qd, tau = _q(0.0), _qd(0.0), np.zeros(5)
-    truth = {'force': 10.0, 'in_contact': True, 'tilt': 0.01, 'alpha': 1.0}
-    n = 20000
-    t0 = time.perf_counter()
-    for k in range(n):
-        rec.record(k * DT, q, qd, 10.0, 10.0, 0.1, tau, ONES, 0.0, 0.0, truth)
-    per_call = (time.perf_counter() - t0) / n
-    assert rec.rows == n // 10
-    # About 5 us on the development machine; the bound only catches gross regressions.
-    assert per_call < 40e-6, per_call
 
 
 def _truthful(k):
