@@ -39,7 +39,6 @@ import math
 import os
 import platform
 import resource
-import struct
 import subprocess
 import sys
 import tempfile
@@ -245,42 +244,6 @@ def rtf_by_dt(scenario_path, config, duration):
 
 # -- 3. the loop over DDS ----------------------------------------------------------
 
-class _Observer:
-    """
-    Arrival times of the simulator's odometry and of the controller's commands.
-
-    Both subscriptions are raw (serialised bytes): the odometry's stamp is read
-    from its CDR header (``mobman_ros.cdr``), the command is not
-    read at all, so the observer costs the loop no Python message objects.
-    """
-
-    def __init__(self):
-        # Imported here: mobman_ros imports rclpy, which the in-process and
-        # memory figures (fresh processes of this module) must not carry.
-        from mobman_ros.cdr import stamp_of_cdr
-        self._stamp_of_cdr = stamp_of_cdr
-        self.state_at = {}      # stamp (ns) -> first arrival of its odometry
-        self.command_at = {}    # stamp (ns) -> first command after it
-        self.order = []
-        self.current = None
-
-    def on_odom(self, data):
-        now = time.perf_counter()
-        try:
-            stamp = self._stamp_of_cdr(data)
-        except (ValueError, struct.error):
-            return
-        if stamp not in self.state_at:
-            self.state_at[stamp] = now
-            self.order.append(stamp)
-            self.current = stamp
-
-    def on_command(self, data):
-        now = time.perf_counter()
-        if self.current is not None and self.current not in self.command_at:
-            self.command_at[self.current] = now
-
-
 def dds_loop(scenario_path, controller_yaml, steps, warmup, timeout):
     """
     Run the two nodes in lockstep over DDS and observe them from a third process.
@@ -288,64 +251,40 @@ def dds_loop(scenario_path, controller_yaml, steps, warmup, timeout):
     Returns (figures, None) or (None, reason). The observing process holds
     the demo's recorder (``/controller/state``, ``/sim/ground_truth``) and
     subscribes best effort and raw (it never holds the loop back) to ``/sim/odom``
-    and ``/sim/effort_commands``; a cycle is the time from a state's odometry to
-    the command that answers it, both as they arrive at the observer. The
-    period is the time between two states (a whole lockstep step).
+    and ``/sim/effort_commands`` (``mobman_ros.observer.CycleObserver``); a
+    cycle is the time from a state's odometry to the command that answers it,
+    both as they arrive at the observer. The period is the time between two
+    states (a whole lockstep step).
     """
     try:
-        import rclpy
-        from rclpy.context import Context
-        from rclpy.node import Node
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
-        from nav_msgs.msg import Odometry
-        from std_msgs.msg import Float64MultiArray
-        from . import demo
+        # Imported here: mobman_ros imports rclpy, which the in-process and
+        # memory figures (fresh processes of this module) must not carry.
+        from mobman_ros import graph
+        from mobman_ros.observer import CycleObserver
+        from mobman_ros.observer import subscribe_rows
     except ImportError as exc:
         return None, f'ROS 2 is not importable ({exc})'
-    from mobman_ros.runtime import make_executor
-    domain_id = 40 + os.getpid() % 50            # private, within the safe 0..101
-    env = demo.child_env(domain_id)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    context = Context()
-    rclpy.init(context=context, domain_id=domain_id)
-    procs = {}
-    obs = _Observer()
+    from .demo import TopicRecorder
+    obs = CycleObserver()
+    recorder = TopicRecorder()          # the demo's recorder: the sim waits for it
+
+    def subscribe(node):
+        subscribe_rows(node, recorder.on_state, recorder.on_truth)
+        return obs.attach(node)         # the controller publishes the commands
+
     logs = {name: tempfile.TemporaryFile('w+') for name in ('controller', 'sim')}
     try:
-        node = Node('bench_observer', context=context)
-        demo.TopicRecorder().attach(node)      # the demo's recorder: the sim waits for it
-        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
-        node.create_subscription(Odometry, '/sim/odom', obs.on_odom, qos, raw=True)
-        cmd_sub = node.create_subscription(Float64MultiArray, '/sim/effort_commands',
-                                           obs.on_command, qos, raw=True)
-        executor = make_executor(context)
-        executor.add_node(node)
-        procs['controller'] = subprocess.Popen(
-            demo.controller_command(scenario_path, controller_yaml), env=env,
-            stdout=logs['controller'], stderr=subprocess.STDOUT)
-        deadline = time.monotonic() + 30.0
-        while cmd_sub.get_publisher_count() == 0:
-            executor.spin_once(timeout_sec=0.05)
-            if procs['controller'].poll() is not None:
-                return None, 'the controller node exited at start'
-            if time.monotonic() > deadline:
-                return None, 'the controller node did not come up in 30 s'
-        procs['sim'] = subprocess.Popen(demo.sim_command(scenario_path), env=env,
-                                        stdout=logs['sim'], stderr=subprocess.STDOUT)
-        deadline = time.monotonic() + timeout
-        while len(obs.order) < warmup + steps:
-            executor.spin_once(timeout_sec=0.05)
-            for name, p in procs.items():
-                if p.poll() is not None:
-                    return None, f'the {name} node exited ({p.returncode})'
-            if time.monotonic() > deadline:
-                return None, (f'only {len(obs.order)} of {warmup + steps} lockstep steps '
-                              f'in {timeout:g} s')
+        graph.run_lockstep(scenario_path, controller_yaml, subscribe,
+                           lambda: len(obs.order) >= warmup + steps,
+                           domain_id=graph.private_domain(), logs=logs, timeout=timeout,
+                           env={'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'},
+                           node_name='bench_observer')
+    except TimeoutError:
+        return None, (f'only {len(obs.order)} of {warmup + steps} lockstep steps '
+                      f'in {timeout:g} s')
+    except RuntimeError as exc:
+        return None, str(exc)
     finally:
-        for name in ('sim', 'controller'):
-            if name in procs:
-                demo.stop(procs[name])
-        context.try_shutdown()
         for name, f in logs.items():
             f.seek(0)
             tail = f.read().strip().splitlines()[-3:]

@@ -15,23 +15,24 @@
 """
 mobman-demo: the paper's scenario over ROS 2, simulator and controller in two processes.
 
-Starts ``python -m mobman_ros.controller_node`` and
-``python -m mobman_ros.sim_node`` (lockstep: one physics step per command,
-so the run is deterministic), records the controller's ``~/state`` and the
-simulator's ``~/ground_truth`` from the topics, stops both when the
-scenario's duration is reached and writes what ``mobman-experiment``
-writes: metrics.json, timeseries.csv and the three figures.
+Runs the two nodes in lockstep (one physics step per command, so the run is
+deterministic; :func:`mobman_ros.graph.run_lockstep`), records the
+controller's ``~/state`` and the simulator's ``~/ground_truth`` from the
+topics, stops both when the scenario's duration is reached and writes what
+``mobman-experiment`` writes: metrics.json, timeseries.csv and the three
+figures.
 
 Every control step is recorded, as the in-process runner records it, but
 the nodes send the rows in batches (``state_batch``, ``ground_truth_batch``:
-:data:`BATCH` steps per message) and ``/clock`` every :data:`CLOCK_PERIOD`
-s of sim time, so the loop carries fewer messages per step.
+:data:`mobman_ros.graph.BATCH` steps per message) and ``/clock`` every
+:data:`mobman_ros.graph.CLOCK_PERIOD` s of sim time, so the loop carries
+fewer messages per step. Everything that touches ROS is in
+:mod:`mobman_ros.graph` and :mod:`mobman_ros.observer`; this module holds
+the rows and turns them into the runner's records.
 """
 
 import argparse
 import os
-import signal
-import subprocess
 import sys
 import time
 
@@ -45,35 +46,6 @@ from .metrics import compute_metrics
 from .metrics import write_json
 from .recorder import Recorder
 from .runner import desired_q
-
-SIM_TOPICS = ('joint_states', 'odom', 'wrench')
-
-#: Steps per ~/state and ~/ground_truth message in the demo (every step is recorded).
-BATCH = 50
-#: Sim seconds between /clock messages in the demo (the controller's state_timeout is 0.1).
-CLOCK_PERIOD = 0.01
-
-
-def controller_command(scenario, controller_yaml, sim='/sim', state_batch=BATCH):
-    """Return the argv of the controller process, wired to the simulator ``sim``."""
-    argv = [sys.executable, '-m', 'mobman_ros.controller_node', '--ros-args',
-            '--params-file', controller_yaml, '-p', f'scenario:={scenario}',
-            '-p', 'use_sim_time:=true', '-p', f'state_batch:={int(state_batch)}']
-    for topic in SIM_TOPICS:
-        argv += ['-r', f'{topic}:={sim}/{topic}']
-    return argv + ['-r', f'~/effort_commands:={sim}/effort_commands']
-
-
-def sim_command(scenario, ground_truth=True, truth_batch=BATCH, clock_period=CLOCK_PERIOD,
-                params_file=None):
-    """Return the argv of the simulator process (lockstep), with an optional params file."""
-    argv = [sys.executable, '-m', 'mobman_ros.sim_node', '--ros-args']
-    if params_file is not None:
-        argv += ['--params-file', params_file]
-    return argv + ['-p', f'scenario:={scenario}', '-p', 'mode:=lockstep',
-                   '-p', f'publish_ground_truth:={"true" if ground_truth else "false"}',
-                   '-p', f'ground_truth_batch:={int(truth_batch)}',
-                   '-p', f'clock_period:={float(clock_period)!r}']
 
 
 def write_sim_faults(path, faults_text):
@@ -90,36 +62,14 @@ def write_sim_faults(path, faults_text):
     return path
 
 
-def rows_of(msg):
-    """
-    Return the rows of a ~/state or ~/ground_truth message (one, or one per batched step).
-
-    A batch has the layout [steps, fields]: its last dim's size is the row length.
-    """
-    data = msg.data
-    dims = msg.layout.dim
-    if len(dims) < 2:
-        return [data]
-    n = dims[-1].size
-    return [data[i:i + n] for i in range(0, len(data), n)]
-
-
-def child_env(domain_id=None):
-    """Return the environment of the child processes (discovery kept on this host)."""
-    env = dict(os.environ)
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    env['PYTHONUNBUFFERED'] = '1'
-    if domain_id is not None:
-        env['ROS_DOMAIN_ID'] = str(domain_id)
-    return env
-
-
 class TopicRecorder:
     """
     Record /controller/state and /sim/ground_truth, one row per control step.
 
-    A plain holder of rows (keyed by stamp, in ns) around an rclpy node made
-    by :meth:`attach`; rows are the raw Float64MultiArray data.
+    A plain holder of rows (keyed by stamp, in ns): the observer of the run
+    (:func:`mobman_ros.observer.subscribe_rows`) hands it the rows of each
+    message through :meth:`on_state` and :meth:`on_truth`; rows are the raw
+    Float64MultiArray data.
     """
 
     def __init__(self):
@@ -131,24 +81,10 @@ class TopicRecorder:
         self.rows_seen = 0              # ~/state rows received (kept or passed on)
         self.last_stamp = -1            # newest ~/state stamp (ns)
         self.last_wall = None
-        self.node = None
 
-    def attach(self, node, controller='/controller', sim='/sim'):
-        """Subscribe ``node`` to the two topics (reliable, deep queues)."""
-        from rclpy.qos import QoSProfile
-        from rclpy.qos import ReliabilityPolicy
-        from std_msgs.msg import Float64MultiArray
-        qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
-        self.node = node
-        self.state_sub = node.create_subscription(Float64MultiArray, controller + '/state',
-                                                  self._on_state, qos)
-        self.truth_sub = node.create_subscription(Float64MultiArray, sim + '/ground_truth',
-                                                  self._on_truth, qos)
-        return self
-
-    def _on_state(self, msg):
+    def on_state(self, rows):
+        """Take the rows of one ~/state message."""
         now = time.perf_counter()
-        rows = rows_of(msg)
         if self.first_wall is None:
             self.first_wall = now
             self.first_rows = len(rows)
@@ -162,8 +98,9 @@ class TopicRecorder:
                 self.last_stamp = ns
         self._flush()
 
-    def _on_truth(self, msg):
-        for data in rows_of(msg):
+    def on_truth(self, rows):
+        """Take the rows of one ~/ground_truth message."""
+        for data in rows:
             self.truth[round(data[0] * 1e9)] = data
         self._flush()
 
@@ -273,20 +210,6 @@ def fill_recorder(rows, reference, dt, contact_threshold):
     return rec
 
 
-def stop(proc, timeout=5.0):
-    """Stop a child process: SIGINT, then SIGTERM, then SIGKILL; return its output."""
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-        if proc.poll() is not None:
-            break
-        proc.send_signal(sig)
-        try:
-            proc.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            continue
-    out = proc.stdout.read() if proc.stdout else ''
-    return out
-
-
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
                  progress=False, log_dir=None, sim_params=None, dt=None, recorder=None):
     """
@@ -296,88 +219,65 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     Without dt the run lasts until ``steps`` steps are answered; with dt (s)
     until a step stamped (steps - 1) dt or later is, so that steps the
     controller never saw (lost states) do not lengthen the run. recorder: a
-    TopicRecorder (default) or a StreamingRecorder to fill.
+    TopicRecorder (default) or a StreamingRecorder to fill. log_dir: where
+    controller.log and sim.log go (default: nowhere).
     """
-    env = child_env(domain_id)
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    import rclpy
-    from rclpy.context import Context
-    from rclpy.node import Node
-    from mobman_ros.runtime import make_executor
-    context = Context()
-    init_kw = {} if domain_id is None else {'domain_id': domain_id}
-    rclpy.init(context=context, **init_kw)
+    # mobman_ros imports rclpy: only a run over ROS needs it.
+    from mobman_ros.graph import run_lockstep
+    from mobman_ros.observer import subscribe_rows
     recorder = TopicRecorder() if recorder is None else recorder
-    procs = {}
-    info = {'steps_requested': steps}
+    last_ns = None if dt is None else round((steps - 1) * dt * 1e9)
+
+    def recorded():
+        if last_ns is None:
+            return recorder.steps_recorded()
+        return min(steps, int(round(recorder.last_stamp / (dt * 1e9))) + 1)
+
+    def subscribe(node):
+        return subscribe_rows(node, recorder.on_state, recorder.on_truth)[0]
+
+    last_pct = [-1]
+
+    def show_progress():
+        pct = int(100 * recorded() / steps)
+        if pct != last_pct[0]:
+            last_pct[0] = pct
+            sys.stderr.write(f'\r[{"#" * (pct // 4):<25}] {pct:3d}%  '
+                             f'{recorder.rate():6.0f} steps/s')
+            sys.stderr.flush()
+
+    until = []
+
+    def truth_on_its_way():
+        # the ground truth of the last steps may still be on its way
+        if not until:
+            if last_ns is None:
+                keys = sorted(recorder.state)[:steps]
+                until.append(keys[-1] + 1 if keys else 0)
+            else:
+                until.append(last_ns + 1)
+        return recorder.waiting_for_truth(until[0])
+
     logs = {}
     try:
-        node = Node('demo_recorder', context=context)
-        recorder.attach(node)
-        executor = make_executor(context)
-        executor.add_node(node)
-
-        def spawn(name, argv):
-            if log_dir:
+        if log_dir:
+            for name in ('controller', 'sim'):
                 logs[name] = open(os.path.join(log_dir, f'{name}.log'), 'w')
-                out = logs[name]
-            else:
-                out = subprocess.DEVNULL
-            procs[name] = subprocess.Popen(argv, env=env, stdout=out,
-                                           stderr=subprocess.STDOUT)
-
-        spawn('controller', controller_command(scenario_path, controller_yaml))
-        deadline = time.monotonic() + 30.0
-        while recorder.state_sub.get_publisher_count() == 0:
-            executor.spin_once(timeout_sec=0.05)
-            if time.monotonic() > deadline or procs['controller'].poll() is not None:
-                raise RuntimeError('the controller did not come up')
-        spawn('sim', sim_command(scenario_path, params_file=sim_params))
-        deadline = None if timeout is None else time.monotonic() + timeout
-        last_pct = -1
-        t0 = time.perf_counter()
-        last_ns = None if dt is None else round((steps - 1) * dt * 1e9)
-
-        def recorded():
-            if last_ns is None:
-                return recorder.steps_recorded()
-            return min(steps, int(round(recorder.last_stamp / (dt * 1e9))) + 1)
-
-        while recorded() < steps:
-            executor.spin_once(timeout_sec=0.05)
-            for name, p in procs.items():
-                if p.poll() is not None:
-                    raise RuntimeError(f'the {name} process exited ({p.returncode})')
-            if deadline is not None and time.monotonic() > deadline:
-                raise TimeoutError(f'{recorded()} of {steps} steps in '
-                                   f'{timeout} s')
-            if progress:
-                pct = int(100 * recorded() / steps)
-                if pct != last_pct:
-                    last_pct = pct
-                    sys.stderr.write(f'\r[{"#" * (pct // 4):<25}] {pct:3d}%  '
-                                     f'{recorder.rate():6.0f} steps/s')
-                    sys.stderr.flush()
-        if progress:
-            sys.stderr.write('\n')
-        # the ground truth of the last steps may still be on its way
-        end = time.monotonic() + 2.0
-        if last_ns is None:
-            keys = sorted(recorder.state)[:steps]
-            until = keys[-1] + 1 if keys else 0
-        else:
-            until = last_ns + 1
-        while recorder.waiting_for_truth(until) and time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.01)
-        info['wall_seconds'] = time.perf_counter() - t0
-        info['lockstep_rate_hz'] = recorder.rate()
+        try:
+            run = run_lockstep(scenario_path, controller_yaml, subscribe,
+                               lambda: recorded() >= steps, domain_id=domain_id,
+                               sim_params=sim_params, logs=logs, timeout=timeout,
+                               on_period=show_progress if progress else None,
+                               settle=truth_on_its_way, node_name='demo_recorder')
+        except TimeoutError:
+            raise TimeoutError(f'{recorded()} of {steps} steps in {timeout} s') from None
     finally:
-        for name in ('sim', 'controller'):
-            if name in procs:
-                stop(procs[name])
         for f in logs.values():
             f.close()
-        context.try_shutdown()
+    if progress:
+        sys.stderr.write('\n')
+    info = {'steps_requested': steps, 'wall_seconds': run['wall_seconds'],
+            'lockstep_rate_hz': recorder.rate()}
     return recorder, info
 
 

@@ -17,6 +17,7 @@
 from types import SimpleNamespace
 
 from mobman_experiment.demo import StreamingRecorder, TopicRecorder
+from mobman_ros.observer import rows_of
 import pytest
 
 
@@ -39,11 +40,11 @@ def test_rows_go_on_in_order_with_their_truth_and_memory_stays_bounded():
     for b in range(200):                       # 10 000 steps in batches of 50
         ks = range(50 * b, 50 * b + 50)
         if b % 2:
-            rec._on_truth(_msg(_rows(ks, 1.0)))
-            rec._on_state(_msg(_rows(ks, 0.0)))
+            rec.on_truth(rows_of(_msg(_rows(ks, 1.0))))
+            rec.on_state(rows_of(_msg(_rows(ks, 0.0))))
         else:
-            rec._on_state(_msg(_rows(ks, 0.0)))
-            rec._on_truth(_msg(_rows(ks, 1.0)))
+            rec.on_state(rows_of(_msg(_rows(ks, 0.0))))
+            rec.on_truth(rows_of(_msg(_rows(ks, 1.0))))
         assert len(rec.state) <= 50 and len(rec.truth) <= 50
     rec.finish()
     assert [k for k, _, _ in out] == [round(k * 1e-3 * 1e9) for k in range(10000)]
@@ -57,10 +58,10 @@ def test_a_lost_state_leaves_no_truth_behind_and_a_missing_truth_goes_on_as_none
     rec = StreamingRecorder(lambda ns, s, gt: out.append((round(s[2]), gt)))
     states = [k for k in range(10) if k not in (3, 7)]
     truths = [k for k in range(10) if k != 5]
-    rec._on_state(_msg(_rows(states[:4], 0.0)))
-    rec._on_truth(_msg(_rows(truths[:6], 1.0)))
-    rec._on_state(_msg(_rows(states[4:], 0.0)))
-    rec._on_truth(_msg(_rows(truths[6:], 1.0)))
+    rec.on_state(rows_of(_msg(_rows(states[:4], 0.0))))
+    rec.on_truth(rows_of(_msg(_rows(truths[:6], 1.0))))
+    rec.on_state(rows_of(_msg(_rows(states[4:], 0.0))))
+    rec.on_truth(rows_of(_msg(_rows(truths[6:], 1.0))))
     rec.finish()
     assert [k for k, _ in out] == states
     assert [k for k, gt in out if gt is None] == [5]
@@ -70,8 +71,8 @@ def test_a_lost_state_leaves_no_truth_behind_and_a_missing_truth_goes_on_as_none
 def test_the_default_recorder_keeps_rows_and_the_streaming_one_does_not():
     """TopicRecorder.ordered() gives the rows back; StreamingRecorder refuses to."""
     keep = TopicRecorder()
-    keep._on_state(_msg(_rows(range(3), 0.0)))
-    keep._on_truth(_msg(_rows(range(3), 1.0)))
+    keep.on_state(rows_of(_msg(_rows(range(3), 0.0))))
+    keep.on_truth(rows_of(_msg(_rows(range(3), 1.0))))
     assert [k for k, _, _ in keep.ordered()] == [0, 1_000_000, 2_000_000]
     assert not keep.waiting_for_truth(3_000_000)
     with pytest.raises(TypeError):

@@ -31,11 +31,11 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
-from mobman_experiment.demo import rows_of
 from mobman_ros import wire
 from mobman_ros.cdr import CdrError
 from mobman_ros.controller_node import ControllerNode
 from mobman_ros.interface import STATE_FIELDS
+from mobman_ros.observer import rows_of
 from mobman_ros.sim_node import SimNode
 from mobman_ros.stamp_sync import StampSynchronizer
 from mobman_sim.scenario import load_scenario
