@@ -12,20 +12,58 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Make test helpers in this folder importable and register markers."""
+"""
+Make test helpers in this folder importable, register markers and hypothesis profiles.
+
+Two hypothesis profiles, chosen by the environment variable HYPOTHESIS_PROFILE:
+
+``ci`` (the default, with or without CI set)
+    Fixed examples: derandomize=True, no example database (nothing carries
+    over from one run to the next), deadline=None, print_blob=True, no
+    too_slow health check. ``make test`` passes or fails the same way on
+    every run and every machine.
+``explore`` (``HYPOTHESIS_PROFILE=explore make test``)
+    New random examples on every run, EXPLORE_FACTOR times as many, and the
+    default example database (.hypothesis/): a failure found is replayed
+    first on the next run until it is fixed. Run it on purpose, to look for
+    bugs; turn each one found into an explicit @example or a plain test.
+
+A test's own ``@settings(max_examples=...)`` overrides the profile's, so the
+property tests take their counts from ``examples(n)``: n under ci, n times
+EXPLORE_FACTOR under explore. Any other profile name is an error. (pytest
+--hypothesis-profile=NAME, hypothesis' own option, still overrides this.)
+"""
 
 import os
 import sys
 
+from hypothesis import HealthCheck
 from hypothesis import settings
+import pytest
 
-# CI runs the property tests on a fixed set of examples (a failure there is
-# reproducible); elsewhere hypothesis explores new ones on every run.
-settings.register_profile('ci', derandomize=True, print_blob=True)
-if os.environ.get('CI'):
-    settings.load_profile('ci')
+BASE_EXAMPLES = 100                 # max_examples of the ci profile (hypothesis' default)
+EXPLORE_FACTOR = 10
+
+settings.register_profile('ci', parent=settings.get_profile('default'),
+                          max_examples=BASE_EXAMPLES, derandomize=True, database=None,
+                          deadline=None, print_blob=True,
+                          suppress_health_check=[HealthCheck.too_slow])   # timing, not data
+settings.register_profile('explore', parent=settings.get_profile('default'),
+                          max_examples=BASE_EXAMPLES * EXPLORE_FACTOR, derandomize=False,
+                          deadline=None, print_blob=True)
+PROFILES = ('ci', 'explore')
+PROFILE = os.environ.get('HYPOTHESIS_PROFILE', 'ci')
+if PROFILE not in PROFILES:
+    raise pytest.UsageError(f'HYPOTHESIS_PROFILE={PROFILE!r}: no such hypothesis profile '
+                            f'(test/conftest.py has {", ".join(PROFILES)})')
+settings.load_profile(PROFILE)
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+
+def examples(n):
+    """Return the max_examples for a test that runs ``n`` under ci: scaled as the profile."""
+    return max(1, n * settings().max_examples // BASE_EXAMPLES)
 
 
 def pytest_configure(config):

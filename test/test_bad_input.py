@@ -24,14 +24,18 @@ go back with the clock (a simulator reset).
 Properties: no exception escapes a callback; every state set is answered by
 exactly one command, either the law's (finite, within effort_limits) after a
 cycle, or zeros with exactly one refusal counter raised and the diagnostics
-saying why; good data afterwards is used again. The simulator applies only
-finite efforts within its world's limits and counts what it refused.
+saying why; good data afterwards is used again. The stamp examples each start
+from one fixed state (START_NS) and check every answer against StampModel, the
+node's rules for stamps. The simulator applies only finite efforts within its
+world's limits and counts what it refused.
 """
 
 import math
 
+from conftest import examples
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
+from hypothesis import example
 from hypothesis import given
 from hypothesis import HealthCheck
 from hypothesis import settings
@@ -65,7 +69,7 @@ ULP = 1e-12
 BAD = [math.nan, math.inf, -math.inf, 1e300, -1e300, 1e160, 0.0, -0.0, 5e-324]
 any_float = st.one_of(st.sampled_from(BAD), st.floats(allow_nan=True, allow_infinity=True),
                       st.floats(-10.0, 10.0))
-EXAMPLES = settings(max_examples=120, deadline=None,
+EXAMPLES = settings(max_examples=examples(120), deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture])
 
 
@@ -289,7 +293,136 @@ def test_controller_odom_and_wrench_property(controller, readings, data):
 
 
 # -- controller: stamps and the clock -----------------------------------------------------
-@settings(max_examples=60, deadline=None,
+START_NS = 17 * DT_NS       # every stamps example starts here: clock, stamp and law restarted
+
+
+class StampModel:
+    """
+    The controller's rules for stamps, on the test's own record of the stamps it sent.
+
+    In the node's order: a stamp already answered is not answered again; a stale
+    (older than state_timeout, or negative) or future (beyond state_timeout) one is
+    refused; one older than the last the law ran on is either a simulator reset
+    (the node clock is also back, before the last good cycle: the law restarts
+    there) or refused out_of_order; any other is used.
+    """
+
+    def __init__(self, answered, law_ns, good_time):
+        """Start from the last stamp answered, the last used and the clock then (or None)."""
+        self.answered, self.law_ns, self.good_time = answered, law_ns, good_time
+
+    def expect(self, ns, now):
+        """Return 'answered', 'stale', 'future', 'out_of_order', 'reset' or None (a cycle)."""
+        if ns == self.answered:
+            return 'answered'
+        age = (now - ns) * 1e-9
+        if age > TIMEOUT or ns < 0:
+            return 'stale'
+        if age < -TIMEOUT:
+            return 'future'
+        if self.law_ns is not None and ns < self.law_ns:
+            back = self.good_time is not None and now < self.good_time
+            return 'reset' if back else 'out_of_order'
+        return None
+
+    def update(self, ns, now, expected):
+        """Record what the node did with stamp ``ns`` at clock ``now``."""
+        if expected != 'answered':
+            self.answered = ns
+        if expected in (None, 'reset'):
+            self.law_ns, self.good_time = ns, now
+
+
+def send_stamp(node, readings, model, ns):
+    """Send a good state stamped ``ns``; check the answer against ``model``; return it."""
+    now = node.now_ns
+    expected = model.expect(ns, now)
+    before = snapshot(node)
+    law_state = node.law.state                  # a law reset replaces it
+    sent = feed(node, good_messages(readings, ns))
+    model.update(ns, now, expected)
+    if expected == 'answered':
+        assert sent == [] and snapshot(node) == before      # each stamp answered once
+    else:
+        kind = assert_one_answer(node, before, sent)
+        assert kind == (None if expected == 'reset' else expected), (expected, node.status)
+        if expected == 'reset':
+            assert node.law.state is not law_state          # the law restarted here
+            assert node.law.t_prev == ns / 1e9
+        else:
+            assert node.law.state is law_state
+    assert (node._last_ns, node._law_ns, node._last_good_time) == \
+        (model.answered, model.law_ns, model.good_time)
+    return expected
+
+
+def start_stamps(node, readings):
+    """
+    Bring the controller to a fixed state; return its StampModel.
+
+    A good cycle 1 s after any clock or stamp used before, then the clock and the
+    stamp back to START_NS: a simulator reset, so whatever state the last test or
+    example left, the law restarts at START_NS and the last stamp answered, the
+    last used and the clock of that cycle are all START_NS.
+    """
+    high = max(node.now_ns, node._law_ns or 0) + 1_000_000_000
+    set_clock(node, high)
+    model = StampModel(node._last_ns, node._law_ns, node._last_good_time)
+    assert send_stamp(node, readings, model, high) is None, node.status
+    set_clock(node, START_NS)
+    assert send_stamp(node, readings, model, START_NS) == 'reset', node.status
+    assert (model.answered, model.law_ns, model.good_time) == (START_NS,) * 3
+    return model
+
+
+def stamp_of_step(node, model, what, k):
+    """Return the stamp of step (what, k) of the stamps property; 'reset' sets the clock."""
+    now = node.now_ns
+    if what == 'next':
+        return next_ns(node)
+    if what == 'repeat':
+        return model.answered
+    if what == 'older':
+        return model.law_ns - k * DT_NS
+    if what == 'stale':
+        return now - int((TIMEOUT + 0.01 * k) * 1e9)
+    if what == 'future':
+        return now + int((TIMEOUT + 0.01 * k) * 1e9)
+    if what == 'far_future':
+        return 2 ** 31 * 1_000_000_000 - k
+    if what == 'negative':
+        return -k * DT_NS
+    set_clock(node, k * DT_NS)                  # the simulator is reset: clock and stamps
+    return node.now_ns
+
+
+def assert_stamps_recover(node, readings, model):
+    """
+    Check that good states in step with the clock are used again, within state_timeout.
+
+    They are used at once (as a reset if the clock is still before the last good
+    cycle) unless the law last ran on a stamp ahead of the clock (accepted within
+    state_timeout); until the clock passes that stamp they are refused out_of_order
+    (or, at that stamp, already answered).
+    """
+    for _ in range(int(TIMEOUT * 1e9) // DT_NS + 2):
+        expected = send_stamp(node, readings, model, next_ns(node))
+        if expected in (None, 'reset'):
+            return
+        assert expected in ('out_of_order', 'answered'), expected
+    raise AssertionError('good states not used again within state_timeout')
+
+
+FOUND_STAMPS = [('older', 15), ('older', 1), ('reset', 16), ('older', 2), ('older', 34)]
+
+
+@example(steps=FOUND_STAMPS)
+# The reset's own state (2 ms) already answered, the next one is late from before the reset
+# (16 ms, ahead of the clock): the law restarts there; 3 to 15 ms are refused, 16 ms used.
+@example(steps=[('older', 15), ('reset', 2), ('older', 1)])
+# The reset's own state (15 ms) already answered: the next good state (16 ms) is the reset.
+@example(steps=[('older', 2), ('reset', 15)])
+@settings(max_examples=examples(60), deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(steps=st.lists(st.tuples(
     st.sampled_from(['next', 'repeat', 'older', 'stale', 'future', 'far_future', 'negative',
@@ -297,41 +430,62 @@ def test_controller_odom_and_wrench_property(controller, readings, data):
     st.integers(1, 50)), min_size=1, max_size=12))
 def test_controller_stamps_property(controller, readings, steps):
     """Stamps out of order, stale, from the future, negative; the clock jumping back."""
+    model = start_stamps(controller, readings)
     for what, k in steps:
-        now = controller.now_ns
-        last = controller._law_ns if controller._law_ns is not None else now
-        if what == 'next':
-            ns = next_ns(controller)
-        elif what == 'repeat':
-            ns = controller._last_ns if controller._last_ns is not None else now
-        elif what == 'older':
-            ns = last - k * DT_NS
-        elif what == 'stale':
-            ns = now - int((TIMEOUT + 0.01 * k) * 1e9)
-        elif what == 'future':
-            ns = now + int((TIMEOUT + 0.01 * k) * 1e9)
-        elif what == 'far_future':
-            ns = 2 ** 31 * 1_000_000_000 - k
-        elif what == 'negative':
-            ns = -k * DT_NS
-        else:                                  # the simulator is reset: clock and stamps
-            set_clock(controller, k * DT_NS)
-            ns = controller.now_ns
-        answered = ns == controller._last_ns
-        before = snapshot(controller)
-        sent = feed(controller, good_messages(readings, ns))
-        if answered:
-            assert sent == [] and snapshot(controller) == before   # each stamp answered once
-            continue
-        kind = assert_one_answer(controller, before, sent)
-        if what == 'negative' or (what == 'stale' and ns < now - TIMEOUT * 1e9):
-            assert kind == 'stale'
-        elif what in ('future', 'far_future'):
-            assert kind == 'future'
-        elif what == 'older' and ns >= max(0, now - TIMEOUT * 1e9):
-            assert kind == 'out_of_order'
-        elif what in ('next', 'reset'):
-            assert kind is None, controller.status
+        send_stamp(controller, readings, model, stamp_of_step(controller, model, what, k))
+    assert_stamps_recover(controller, readings, model)
+
+
+def test_a_reset_whose_first_state_was_answered_resets_at_the_next(controller, readings):
+    """
+    The sequence hypothesis found (FOUND_STAMPS), step by step, from START_NS (17 ms).
+
+    The reset's own state carries a stamp already answered (refused before the
+    reset), so it gets no answer; the next state, older than the last used while
+    the clock is before the last good cycle, is the reset: the law restarts there.
+    """
+    model = start_stamps(controller, readings)
+    law = controller.law
+
+    def step(what, k, stamp_ms):
+        ns = stamp_of_step(controller, model, what, k)
+        assert ns == stamp_ms * DT_NS, (what, k, ns)
+        return send_stamp(controller, readings, model, ns)
+
+    # older 15, older 1: stamps 2 and 16 ms, older than the last used (17 ms), the clock
+    # (17 ms) not back: refused; the last stamp answered is 16 ms.
+    assert step('older', 15, 2) == 'out_of_order'
+    assert step('older', 1, 16) == 'out_of_order'
+    assert controller._last_ns == 16 * DT_NS
+    # reset 16: the clock back to 16 ms, its state stamped 16 ms, already answered.
+    assert step('reset', 16, 16) == 'answered'
+    assert controller.now_ns == 16 * DT_NS and controller._law_ns == START_NS
+    # older 2: stamp 15 ms, older than the last used (17 ms), and the clock (16 ms) is
+    # before the last good cycle (17 ms): the simulator was reset, the law restarts.
+    assert controller._last_good_time == START_NS
+    state = law.state
+    assert step('older', 2, 15) == 'reset'
+    assert law.state is not state and law.t_prev == 15 * DT_NS / 1e9
+    assert (controller._law_ns, controller._last_good_time) == (15 * DT_NS, 16 * DT_NS)
+    # older 34: stamp 15 - 34 = -19 ms: stale.
+    assert step('older', 34, -19) == 'stale'
+    assert_recovers(controller, readings)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    'StampSynchronizer keeps at most depth (10) stamps waiting and drops the oldest: '
+    'unpaired stamps from the future fill it and then every new state is dropped, forever '
+    '(found by HYPOTHESIS_PROFILE=explore in test_controller_raw_callbacks_take_corrupted_bytes)'))
+def test_unpaired_future_stamps_do_not_block_later_states(controller, readings):
+    """Stamps an hour ahead on one topic, never paired, do not block the states after them."""
+    assert_recovers(controller, readings)
+    try:
+        for i in range(controller._sync._depth):
+            _, odom, _ = good_messages(readings, controller.now_ns + 3_600_000_000_000 + i)
+            controller._on_odom(serialize_message(odom))
+        assert_recovers(controller, readings)
+    finally:
+        controller._sync.clear()           # the tests after this one need a working node
     assert_recovers(controller, readings)
 
 
@@ -438,7 +592,7 @@ def sim(context):
         node.destroy_node()
 
 
-@settings(max_examples=100, deadline=None,
+@settings(max_examples=examples(100), deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.lists(st.one_of(any_float, st.floats(-1e6, 1e6)), max_size=8))
 def test_sim_applies_only_finite_efforts_within_limits(sim, data):
@@ -498,7 +652,7 @@ def test_controller_raw_callbacks_take_corrupted_bytes(controller, readings, dat
     assert_recovers(controller, readings)
 
 
-@settings(max_examples=100, deadline=None,
+@settings(max_examples=examples(100), deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_sim_raw_command_takes_corrupted_bytes(sim, data):
