@@ -21,7 +21,10 @@ class StampSynchronizer:
 
     ``add(slot, stamp_ns, msg)`` stores a message; when every slot holds one
     for the same stamp it returns them (a list in slot order) and forgets
-    that stamp and every older one. At most ``depth`` stamps wait at once.
+    that stamp and every older one. At most ``depth`` stamps wait at once;
+    beyond that the one that has waited longest goes, whatever its stamp, so
+    stamps that never pair (a corrupted stamp far in the future) leave as
+    new ones come instead of keeping every later state out.
     """
 
     def __init__(self, slots, depth=10):
@@ -37,7 +40,7 @@ class StampSynchronizer:
         if entry is None:
             entry = self._pending[ns] = [None] * self._slots
             if len(self._pending) > self._depth:
-                del self._pending[min(self._pending)]
+                del self._pending[next(iter(self._pending))]     # the longest waiting
                 self.dropped += 1
         entry[slot] = msg
         if any(m is None for m in entry):

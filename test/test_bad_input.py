@@ -472,13 +472,10 @@ def test_a_reset_whose_first_state_was_answered_resets_at_the_next(controller, r
     assert_recovers(controller, readings)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    'StampSynchronizer keeps at most depth (10) stamps waiting and drops the oldest: '
-    'unpaired stamps from the future fill it and then every new state is dropped, forever '
-    '(found by HYPOTHESIS_PROFILE=explore in test_controller_raw_callbacks_take_corrupted_bytes)'))
 def test_unpaired_future_stamps_do_not_block_later_states(controller, readings):
     """Stamps an hour ahead on one topic, never paired, do not block the states after them."""
     assert_recovers(controller, readings)
+    dropped = controller._sync.dropped
     try:
         for i in range(controller._sync._depth):
             _, odom, _ = good_messages(readings, controller.now_ns + 3_600_000_000_000 + i)
@@ -487,6 +484,7 @@ def test_unpaired_future_stamps_do_not_block_later_states(controller, readings):
     finally:
         controller._sync.clear()           # the tests after this one need a working node
     assert_recovers(controller, readings)
+    assert controller._sync.dropped > dropped          # the unpaired stamps made room
 
 
 def test_sim_reset_resets_the_law_but_a_late_stamp_does_not(controller, readings):

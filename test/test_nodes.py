@@ -173,6 +173,16 @@ def test_synchronizer_pairs_exact_stamps_only():
     assert sync.dropped == 2
 
 
+def test_synchronizer_lets_unpaired_stamps_go_first():
+    """Stamps that never pair (far ahead) give way to new ones: a later set still pairs."""
+    sync = StampSynchronizer(2, depth=3)
+    for k in range(3):
+        assert sync.add(0, 10 ** 15 + k, 'junk') is None
+    assert sync.add(0, 5, 'a') is None          # the longest-waiting junk stamp goes
+    assert sync.add(1, 5, 'b') == ['a', 'b']
+    assert sync.dropped == 1
+
+
 def test_controller_answers_remapped_state_and_publishes_state_topic(controller_graph,
                                                                      readings):
     """A good paired state on remapped topics gives finite, non-zero efforts and ~/state."""
