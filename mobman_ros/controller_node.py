@@ -387,8 +387,10 @@ class ControllerNode(Node):
 
     def _watchdog(self):
         now = self.get_clock().now().nanoseconds
-        if now < self._watch_ns:
-            self._watch_ns = now            # the clock went back (a reset): count from now
+        if now < self._watch_ns or (self._watch_ns == 0 and self._last_good_time is None):
+            # The clock went back (a reset), or sim time has just started (its clock
+            # reads 0 until the first /clock): count state_timeout from now.
+            self._watch_ns = now
         since = self._watch_ns
         if (now - since) * 1e-9 > self.state_timeout:
             if not self._stale_sent:

@@ -27,6 +27,7 @@ import math
 import struct
 import subprocess
 import sys
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -48,6 +49,7 @@ import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
+from rclpy.time import Time as RosTime
 from ros_fixtures import call
 from ros_fixtures import domain_id
 from ros_fixtures import executor_with
@@ -77,9 +79,11 @@ def readings():
 class Probe(Node):
     """A test node: publishes fake state, records commands and diagnostics."""
 
-    def __init__(self, context, prefix='/probe', commands='/controller/effort_commands'):
+    def __init__(self, context, prefix='/probe', commands='/controller/effort_commands',
+                 **kwargs):
         """Publish state under ``prefix``; listen to ``commands`` and /diagnostics."""
-        super().__init__('probe', context=context)
+        super().__init__('probe', context=context, **kwargs)
+        self.driven = ()                 # nodes whose ROS time the test drives with this one
         self.js_pub = self.create_publisher(JointState, prefix + '/joint_states', 1)
         self.odom_pub = self.create_publisher(Odometry, prefix + '/odom', 1)
         self.wrench_pub = self.create_publisher(WrenchStamped, prefix + '/wrench', 1)
@@ -132,15 +136,47 @@ def connected(*pairs):
     return lambda: all(p.get_subscription_count() > 0 for p in pairs)
 
 
+#: The time both nodes of controller_graph start at (sim time the test drives).
+GRAPH_START_NS = 100_000_000_000
+
+
+def set_graph_time(controller, probe, ns):
+    """Set the ROS time of both nodes (what /clock would do); their timers follow it."""
+    probe.driven = (controller, probe)
+    for node in probe.driven:
+        node.get_clock().set_ros_time_override(RosTime(nanoseconds=ns))
+
+
+def advance_graph_time(controller, probe, seconds):
+    """Move the time of both nodes forward by ``seconds``."""
+    now = controller.get_clock().now().nanoseconds
+    set_graph_time(controller, probe, now + round(seconds * 1e9))
+
+
+def next_stamp(probe):
+    """Return the stamp of the next state: one control period on, where the test drives time."""
+    if probe.driven:
+        advance_graph_time(*probe.driven, 0.001)
+    return probe.get_clock().now().to_msg()
+
+
 @pytest.fixture
 def controller_graph():
-    """Yield (executor, controller, probe): the controller reads /probe/* (remapped)."""
+    """
+    Yield (executor, controller, probe): the controller reads /probe/* (remapped).
+
+    Both run on a ROS time the test sets (use_sim_time and an override), so
+    a state's age is what the test makes it, however long the host takes to
+    deliver it: staleness and the watchdog never depend on wall-clock time.
+    """
     with ros_context(domain_id(10)) as context:
         args = ['--ros-args', '-r', 'joint_states:=/probe/joint_states',
-                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench',
-                '-p', 'state_timeout:=0.3']     # wall-clock stamps: margin for a loaded CI host
-        controller = ControllerNode(context=context, cli_args=args)
-        probe = Probe(context)
+                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench']
+        sim_time = [Parameter('use_sim_time', value=True)]
+        controller = ControllerNode(context=context, cli_args=args,
+                                    parameter_overrides=sim_time)
+        probe = Probe(context, parameter_overrides=sim_time)
+        set_graph_time(controller, probe, GRAPH_START_NS)
         with executor_with(context, controller, probe) as executor:
             assert spin_until(executor, connected(probe.js_pub, probe.odom_pub,
                                                   probe.wrench_pub)), 'no discovery'
@@ -148,15 +184,17 @@ def controller_graph():
             yield executor, controller, probe
 
 
-def send_and_wait(executor, probe, r, **kwargs):
-    """Publish one state set; return the command that answers it."""
+def send_and_wait(executor, probe, r, timeout=30.0, **kwargs):
+    """Publish one state set (stamped now); return the command that answers it."""
     n = len(probe.commands)
-    kwargs.setdefault('stamp', probe.get_clock().now().to_msg())
-    for _ in range(20):    # again (same stamp) until discovery has finished both ways
-        probe.publish_state(r, **kwargs)
+    if 'stamp' not in kwargs:
+        kwargs['stamp'] = next_stamp(probe)
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        probe.publish_state(r, **kwargs)   # again (same stamp) until discovery is done
         if spin_until(executor, lambda: len(probe.commands) > n, 0.1):
             return probe.commands[n]
-    raise AssertionError('no command')
+    raise AssertionError(f'no command in {timeout} s')
 
 
 def test_synchronizer_pairs_exact_stamps_only():
@@ -210,8 +248,11 @@ def test_controller_state_timeout_zeroes_efforts_and_recovers(controller_graph, 
     tau = send_and_wait(executor, probe, readings)
     assert any(v != 0.0 for v in tau)
     n = len(probe.commands)
-    assert spin_until(executor, lambda: controller.status[0] == DiagnosticStatus.STALE, 2.0)
-    assert spin_until(executor, lambda: len(probe.commands) > n, 1.0)
+    spin_for(executor, 0.05)
+    assert controller.status == (DiagnosticStatus.OK, 'ok')      # the clock stands still
+    advance_graph_time(controller, probe, 2.0 * controller.state_timeout)
+    assert spin_until(executor, lambda: controller.status[0] == DiagnosticStatus.STALE, 10.0)
+    assert spin_until(executor, lambda: len(probe.commands) > n, 10.0)
     assert probe.commands[-1] == [0.0] * 5
     assert spin_until(executor, lambda: any(
         d[0] == DiagnosticStatus.STALE and 'zero efforts' in d[1] for d in probe.diagnostics))
@@ -438,9 +479,11 @@ def test_state_batch_sends_every_cycle_in_batches(readings):
     with ros_context(domain_id(16)) as context:
         args = ['--ros-args', '-r', 'joint_states:=/probe/joint_states',
                 '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench']
+        sim_time = Parameter('use_sim_time', value=True)
         controller = ControllerNode(context=context, cli_args=args, parameter_overrides=[
-            Parameter('state_batch', value=3)])
-        probe = Probe(context)
+            Parameter('state_batch', value=3), sim_time])
+        probe = Probe(context, parameter_overrides=[sim_time])
+        set_graph_time(controller, probe, GRAPH_START_NS)
         states = []
         probe.create_subscription(Float64MultiArray, '/controller/state', states.append, 10)
         with executor_with(context, controller, probe) as executor:
@@ -449,10 +492,10 @@ def test_state_batch_sends_every_cycle_in_batches(readings):
             assert spin_until(executor, lambda: controller._cmd_pub.get_subscription_count())
             stamps = []
             for _ in range(7):
-                stamp = probe.get_clock().now().to_msg()
+                stamp = next_stamp(probe)
                 stamps.append(stamp.sec * 1_000_000_000 + stamp.nanosec)
                 send_and_wait(executor, probe, readings, stamp=stamp)
-            assert spin_until(executor, lambda: len(states) >= 2, 2.0)
+            assert spin_until(executor, lambda: len(states) >= 2, 10.0)
             spin_for(executor, 0.1)
     assert controller.cycles == 7 and len(states) == 2      # the 7th row waits
     n = len(STATE_FIELDS)
