@@ -64,15 +64,22 @@ def controller_command(scenario, controller_yaml, sim='/sim', state_batch=BATCH)
 
 
 def sim_command(scenario, ground_truth=True, truth_batch=BATCH, clock_period=CLOCK_PERIOD,
-                params_file=None):
-    """Return the argv of the simulator process (lockstep), with an optional params file."""
+                params_file=None, lockstep_timeout=0.0):
+    """
+    Return the argv of the simulator process (lockstep), with an optional params file.
+
+    lockstep_timeout 0 (the default here) waits for every command however
+    loaded the host is, so the run is the in-process run's whatever the
+    machine; the graph's own timeout and process checks end a run that hangs.
+    """
     argv = [sys.executable, '-m', 'mobman_ros.sim_node', '--ros-args']
     if params_file is not None:
         argv += ['--params-file', params_file]
     return argv + ['-p', f'scenario:={scenario}', '-p', 'mode:=lockstep',
                    '-p', f'publish_ground_truth:={"true" if ground_truth else "false"}',
                    '-p', f'ground_truth_batch:={int(truth_batch)}',
-                   '-p', f'clock_period:={float(clock_period)!r}']
+                   '-p', f'clock_period:={float(clock_period)!r}',
+                   '-p', f'lockstep_timeout:={float(lockstep_timeout)!r}']
 
 
 def child_env(domain_id=None, extra=None):

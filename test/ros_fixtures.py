@@ -30,6 +30,10 @@ from rclpy.parameter import Parameter
 # Discovery stays on this machine; each test module picks its own domain.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
+#: A lockstep simulator in a test waits for every command however loaded the host
+#: is (lockstep_timeout 0): a step taken without one would change the run.
+WAIT_FOR_EVERY_COMMAND = Parameter('lockstep_timeout', value=0.0)
+
 
 def domain_id(offset):
     """Return a ROS_DOMAIN_ID for this process and a module-specific offset (0-29)."""

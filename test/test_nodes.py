@@ -58,6 +58,7 @@ from ros_fixtures import ros_env
 from ros_fixtures import set_parameters
 from ros_fixtures import spin_for
 from ros_fixtures import spin_until
+from ros_fixtures import WAIT_FOR_EVERY_COMMAND
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -376,7 +377,7 @@ def test_sim_joints_parameter_orders_the_command():
 def test_sim_and_controller_in_one_process_lockstep_and_reset(readings):
     """Both nodes in one executor: lockstep steps once per command; reset restarts t."""
     with ros_context(domain_id(13)) as context:
-        sim = SimNode(context=context)
+        sim = SimNode(context=context, parameter_overrides=[WAIT_FOR_EVERY_COMMAND])
         controller = ControllerNode(context=context, cli_args=SIM_REMAPS, parameter_overrides=[
             Parameter('use_sim_time', value=True)])
         client = Node('reset_client', context=context)
@@ -511,7 +512,7 @@ def test_lockstep_with_a_thin_clock_and_batched_truth_loses_no_step():
     """clock_period 5 ms, ground_truth_batch 7: every step's truth, /clock 5 ms apart."""
     with ros_context(domain_id(17)) as context:
         sim = SimNode(context=context, parameter_overrides=[
-            Parameter('publish_ground_truth', value=True),
+            WAIT_FOR_EVERY_COMMAND, Parameter('publish_ground_truth', value=True),
             Parameter('ground_truth_batch', value=7), Parameter('clock_period', value=0.005)])
         controller = ControllerNode(context=context, cli_args=SIM_REMAPS, parameter_overrides=[
             Parameter('use_sim_time', value=True)])
@@ -540,7 +541,7 @@ def states_of_a_lockstep_run(domain, steps, wire_format):
     """Return the ~/state rows of ``steps`` lockstep steps in one wire format."""
     with ros_context(domain) as context:
         fmt = Parameter('wire_format', value=wire_format)
-        sim = SimNode(context=context, parameter_overrides=[fmt])
+        sim = SimNode(context=context, parameter_overrides=[fmt, WAIT_FOR_EVERY_COMMAND])
         controller = ControllerNode(context=context, cli_args=SIM_REMAPS, parameter_overrides=[
             Parameter('use_sim_time', value=True), Parameter('state_batch', value=10), fmt])
         assert sim.wire.format == controller.wire.format == wire_format

@@ -49,6 +49,7 @@ from ros_fixtures import executor_with
 from ros_fixtures import ros_context
 from ros_fixtures import ros_env
 from ros_fixtures import spin_until
+from ros_fixtures import WAIT_FOR_EVERY_COMMAND
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -140,7 +141,8 @@ def test_lost_states_do_not_stall_lockstep_and_the_run_is_the_runners():
     """
     text = '{state_loss: 0.2, force_noise_std: 0.3, seed: 7}'
     with ros_context(domain_id(6)) as context:
-        sim = SimNode(context=context, parameter_overrides=[Parameter('faults', value=text)])
+        sim = SimNode(context=context, parameter_overrides=[Parameter('faults', value=text),
+                                                            WAIT_FOR_EVERY_COMMAND])
         controller = ControllerNode(
             context=context, cli_args=SIM_REMAPS + ['--params-file', CONTROLLER],
             parameter_overrides=[Parameter('use_sim_time', value=True)])
@@ -203,7 +205,8 @@ class Answerer(Node):
 def run_answered(faults, steps, domain):
     """Run the sim in lockstep with ``faults`` for ``steps`` steps; return (sim counters, rows)."""
     with ros_context(domain) as context:
-        sim = SimNode(context=context, parameter_overrides=[Parameter('faults', value=faults)])
+        sim = SimNode(context=context, parameter_overrides=[Parameter('faults', value=faults),
+                                                            WAIT_FOR_EVERY_COMMAND])
         answerer = Answerer(context, sim)
         with executor_with(context, sim, answerer) as executor:
             assert spin_until(executor, lambda: sim.counters['steps'] >= steps, 20.0), \
