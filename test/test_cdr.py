@@ -23,6 +23,7 @@ values. Bytes in another encapsulation, or cut short, are refused.
 from array import array
 import struct
 
+from conftest import examples
 from geometry_msgs.msg import WrenchStamped
 from hypothesis import given
 from hypothesis import settings
@@ -55,7 +56,7 @@ def test_the_codec_agrees_with_rclpy_here():
     assert cdr.cdr_supported()
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=examples(150), deadline=None)
 @given(names=st.lists(text_st, max_size=6), frame=text_st, stamp=stamp_st,
        pos=doubles_st, vel=doubles_st, eff=doubles_st)
 def test_joint_state_cdr_is_rclpys(names, frame, stamp, pos, vel, eff):
@@ -77,7 +78,7 @@ def test_joint_state_cdr_is_rclpys(names, frame, stamp, pos, vel, eff):
     assert bits(back.effort) == bits(eff)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=examples(100), deadline=None)
 @given(frames=st.tuples(text_st, text_st), stamp=stamp_st,
        values=st.lists(st.floats(allow_nan=True), min_size=13, max_size=13),
        cov=st.floats(allow_nan=True))
@@ -120,7 +121,7 @@ def test_odometry_and_wrench_cdr_are_rclpys(frames, stamp, values, cov):
     assert bits((f.x, f.y, f.z, m.x, m.y, m.z)) == bits(force + torque)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=examples(100), deadline=None)
 @given(dims=st.lists(st.tuples(text_st, st.integers(0, 2 ** 32 - 1),
                                st.integers(0, 2 ** 32 - 1)), max_size=3),
        data=st.lists(st.floats(allow_nan=True), max_size=40), as_array=st.booleans())

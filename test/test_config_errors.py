@@ -24,6 +24,7 @@ broken scenario file or override, unchecked sweep cases) now pass.
 
 import math
 
+from conftest import examples
 from hypothesis import event
 from hypothesis import given
 from hypothesis import HealthCheck
@@ -215,8 +216,9 @@ def as_schema(spec, value):
     return float(value) if spec.type == 'double' else value
 
 
-@settings(max_examples=150, deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=examples(150), deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                 HealthCheck.too_slow])
 @given(params=parameter_sets())
 def test_random_files_are_applied_whole_or_refused_naming_a_key(tmp_path, params):
     """A random set in a file: every value applied, or an error naming one of its keys."""
@@ -279,7 +281,7 @@ CONSISTENCY_KEYS = {'initial.x_dot', 'initial.theta3', 'robot.platform_mass',
                     'robot.arm_base_height', 'surface.fit_rho_min'}
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=examples(150), deadline=None)
 @given(key=st.sampled_from(SCENARIO_KEYS),
        value=st.one_of(st.floats(allow_nan=True, allow_infinity=True),
                        st.integers(-10, 10), st.booleans(),
@@ -380,8 +382,9 @@ def snapshot(controller):
     return values
 
 
-@settings(max_examples=60, deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=examples(60), deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                 HealthCheck.too_slow])
 @given(params=ros_sets(), atomically=st.booleans())
 def test_ros_param_set_is_applied_whole_or_refused(graph, params, atomically):
     """Random sets through the parameter services: all applied, or none and a reason."""
