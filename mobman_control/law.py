@@ -17,20 +17,26 @@ The robust adaptive force/motion law of Section 3, for the Section 4 robot.
 
 Equation numbers refer to Li, Ge, Adams, Wijesoma (Automatica 2008);
 docs/theory.md states every deviation from the printed text. The law holds
-its states explicitly (eta, mu, vartheta, the force integral, c_hat, W_hat,
-omega_hat) and advances them by the measured control period in ``step``.
-No inertia parameter is used anywhere.
+its states explicitly in a LawState (law_state.py: eta, mu, vartheta, the
+force integral, c_hat, W_hat, omega_hat and what it differences against the
+previous step) and advances them by the measured control period in
+``step``, which chains the equation groups of law_terms.py. No inertia
+parameter is used anywhere.
 """
 
 from dataclasses import dataclass
 import math
 from operator import attrgetter
+import struct
 
 import numpy as np
 
 from . import kinematics as kin
-from .chained import base_terms
 from .law_state import LawState
+from .law_terms import (chained_errors, clip, control_efforts, estimated_constraint,
+                        force_terms, hybrid_signals, integrate_estimates, integrate_filters,
+                        low_pass, robust_term, saturate, surface_compensation, surface_rate_41,
+                        surface_rate_from_force)
 from .measurement import MeasurementError
 from .params import Config
 
@@ -84,14 +90,6 @@ class _Gains:
         self.__dict__.update(config.as_dict())
 
 
-_TWO_PI = 2.0 * math.pi
-
-
-def _clip(x, lo, hi):
-    """Return x clipped to [lo, hi] (as np.clip; the builtins min and max are slow)."""
-    return lo if x < lo else hi if x > hi else x
-
-
 # Beyond these the inputs are not a state of this robot (a sensor fault, a
 # corrupted message): the law refuses them before touching any state, where
 # products of them would otherwise overflow (docs/reliability.md).
@@ -122,10 +120,21 @@ def implausible(t, q, q_dot, force):
     return None
 
 
+# Writes the 32 telemetry floats into its buffer (as buf[:] = values, in half the time).
+_pack_telemetry = struct.Struct('32d').pack_into
+
+
 def _state_field(name, doc):
     """Return a property that reads and writes the field name of the law's state."""
     return property(attrgetter('state.' + name),
                     lambda law, value: setattr(law.state, name, value), doc=doc)
+
+
+def _state_array(name, doc):
+    """Return a property for the state's array name; setting it copies into the array."""
+    def set_array(law, value):
+        getattr(law.state, name)[:] = value
+    return property(attrgetter('state.' + name), set_array, doc=doc)
 
 
 def _floats(v):
@@ -133,14 +142,30 @@ def _floats(v):
     return v.tolist() if type(v) is np.ndarray else [float(e) for e in v]
 
 
+def _read(meas):
+    """Return t, q (tuple), q_dot (list) and the force (tuple) of meas; refuse implausible ones."""
+    t = meas.t
+    x, y, th, th1, th2, th3 = _floats(meas.q)
+    dx, dy, dth, dth1, dth2, dth3 = q_dot = _floats(meas.q_dot)
+    fx, fy, fz = _floats(meas.force)
+    q, f = (x, y, th, th1, th2, th3), (fx, fy, fz)
+    why = implausible(t, q, q_dot, f)
+    if why is not None:
+        raise MeasurementError('implausible measurement, refused: ' + why)
+    return t, q, q_dot, f
+
+
 class ForceMotionLaw:
     """
     Chained-form adaptive force/motion control, one call per control period.
 
-    The small-matrix algebra of the law is written out on floats: L is I4
-    with one extra row, B2^-1 is the identity but for a 2x2 block, J_zeta has
-    three known zeros, and the 2x2 solve of the surface estimator is done in
-    closed form. The numbers are those of the matrix form to float noise
+    ``step`` reads the measurement, then evaluates the equation groups of
+    law_terms.py in order (each a pure function of floats and tuples) and
+    hands the integrated states to its LawState. The small-matrix algebra
+    of the law is written out on floats: L is I4 with one extra row, B2^-1
+    is the identity but for a 2x2 block, J_zeta has three known zeros, and
+    the 2x2 solve of the surface estimator is done in closed form. The
+    numbers are those of the matrix form to float noise
     (test/test_law_equivalence.py checks it against the NumPy original).
     """
 
@@ -163,13 +188,13 @@ class ForceMotionLaw:
                            buf[17:22], buf[22:27], buf[27:32])
 
     eta = _state_field('eta', 'Return eta of (28).')
-    mu = _state_field('mu', 'Return mu of (30) (4), the integral of u~.')
-    vartheta = _state_field('vartheta', 'Return vartheta of (29) (5).')
+    mu = _state_array('mu', 'Return mu of (30) (4), the integral of u~.')
+    vartheta = _state_array('vartheta', 'Return vartheta of (29) (5).')
     force_integral = _state_field('force_integral', 'Return the integral of e_lambda (N s).')
     out_of_contact = _state_field('out_of_contact', 'Return the time out of contact (s).')
     force_filtered = _state_field('force_filtered', 'Return the low-passed force, or None.')
-    c_hat = _state_field('c_hat', 'Return c_hat of (43) (5).')
-    w_hat = _state_field('w_hat', 'Return the surface estimate W_hat (2).')
+    c_hat = _state_array('c_hat', 'Return c_hat of (43) (5).')
+    w_hat = _state_array('w_hat', 'Return the surface estimate W_hat (2).')
     omega_hat = _state_field('omega_hat', 'Return omega_hat of (42).')
     t_prev = _state_field('t_prev', 'Return the time of the last step, or None.')
 
@@ -224,245 +249,55 @@ class ForceMotionLaw:
     def step(self, meas):
         """Return the five efforts [tau_l, tau_r, tau_1, tau_2, tau_3] for meas."""
         p, g, ref, st = self._p, self.geometry, self.reference, self.state
-        t = meas.t
-        x, y, th, th1, th2, th3 = _floats(meas.q)
-        q_dot = _floats(meas.q_dot)
-        dx, dy, dth, dth1, dth2, dth3 = q_dot
-        fx, fy, fz = _floats(meas.force)
-        why = implausible(t, (x, y, th, th1, th2, th3), q_dot, (fx, fy, fz))
-        if why is not None:
-            raise MeasurementError('implausible measurement, refused: ' + why)
-        if st.t_prev is None:
-            h = self.dt
-        else:
-            h = _clip(t - st.t_prev, 0.0, 10.0 * self.dt)
+        t, q, q_dot, f = _read(meas)
+        h = self.dt if st.t_prev is None else clip(t - st.t_prev, 0.0, 10.0 * self.dt)
         st.t_prev = t
-        fc = p.force_filter_cutoff
-        if fc > 0.0:
-            fx, fy, fz = self._filter_force(fx, fy, fz, 1.0 - math.exp(-_TWO_PI * fc * h))
-
-        # Chained form (6)-(8) and the errors of (28).
-        c, s = math.cos(th), math.sin(th)
-        zeta2 = x * c + y * s                                          # zeta = T11 q_v (6)
-        z3 = -x * s + y * c
-        u0 = dth                                                       # u of (7)
-        u1 = (-s * dx + c * dy) - zeta2 * dth
-        u2, u3, u4 = dth1, dth2, dth3
-        zeta_d, (ud1, ud2) = ref.zeta(t)
-        k2, k3 = p.k2, p.k3
-        e1, e2, e3, s3, a11, eta_dot, u1r, u2r = base_terms(           # (28), (39)
-            th, zeta2, z3, zeta_d[0], zeta_d[1], zeta_d[2], ud1, ud2, st.eta,
-            p.k0, p.k1, k2, k3)
-        if p.bound_references:
-            u1r, u2r = self._bound_base_reference(zeta2, u1r, u2r)
-        ka1, ka2 = p.k_a
-        ku1, ku2 = p.k_u1                                              # K_u = diag(0, 0, K_u1)
-        ea1, ea2 = th1 - ref.theta1, th2 - ref.theta2                  # q_a1 - q_a1d
-        uad1, uad2 = -ka1 * ea1, -ka2 * ea2                            # u_ad^1 (28)
-        ut0, ut1, ut2, ut3 = u0 - u1r, u1 - u2r, u2 - uad1, u3 - uad2  # u~ = u^1 - u_d^1
-        mu0, mu1, mu2, mu3 = st.mu.tolist()
-        ur0, ur1, ur2, ur3 = u1r, u2r, uad1 - ku1 * mu2, uad2 - ku2 * mu3   # u_r (30)
-        r0, r1, r2, r3 = ut0, ut1, ut2 + ku1 * mu2, ut3 + ku2 * mu3         # r (30)
-
-        # Reference rates, analytic from measured velocities (no acceleration).
-        e2_dot = z3 * u0
-        e3_dot = u1 - ud2
-        s3_dot = e3_dot + k2 * ud1 * e2_dot
-        urd0 = eta_dot                                                 # u_r_dot
-        urd1 = -e2_dot * ud1 - k3 * s3_dot - k2 * ud1 * ud1 * e3_dot
-        urd2 = -ka1 * u2 - ku1 * ut2
-        urd3 = -ka2 * u3 - ku2 * ut3
-
-        # Estimated constraint: normal of the estimated surface, J2, L (16), (20).
-        ca, sa = math.cos(th + th1), math.sin(th + th1)
-        c2, s2 = math.cos(th2), math.sin(th2)
-        (cx, cy, _), jz0, jz1, jz23, jz24 = kin._tip_fast(            # chi, J_zeta
-            x, y, c, s, zeta2, ca, sa, c2, s2, th3, g)
-        jz00, jz01, jz02, jz03, jz04 = jz0                             # J_zeta rows 0, 1;
-        jz10, jz11, jz12, jz13, jz14 = jz1                             # row 2 = [0 0 0 jz23 jz24]
+        if p.force_filter_cutoff > 0.0:
+            f = st.force_filtered = low_pass(st.force_filtered, f, p.force_filter_cutoff, h)
+        mu, vt, c_hat = st.mu.tolist(), st.vartheta.tolist(), st.c_hat.tolist()
         w1, w2 = st.w_hat.tolist()
-        gx, gy = 2.0 * w1 * cx, 2.0 * w2 * cy                          # grad = [gx, gy, 1]
-        grad_norm = math.sqrt(gx * gx + gy * gy + 1.0)
-        n0, n1, n2 = gx / grad_norm, gy / grad_norm, 1.0 / grad_norm   # rho_hat (S W + C v)
-        j2_0 = n0 * jz00 + n1 * jz10                                       # J2 + dJ2 = n J_zeta
-        j2_1 = n0 * jz01 + n1 * jz11
-        j2_2 = n0 * jz02 + n1 * jz12
-        j2_3 = n0 * jz03 + n1 * jz13 + n2 * jz23
-        j2_4 = n0 * jz04 + n1 * jz14 + n2 * jz24
-        j2a2 = j2_4
-        if abs(j2a2) < 1e-3:                                           # Assumption 2.2
-            j2a2 = math.copysign(1e-3, j2a2 if j2a2 != 0.0 else -1.0)
-        # L = [I4; l] of (16): the identity on u^1 and one row l = -J2_1 / J2_a2
-        l0, l1, l2, l3 = -j2_0 / j2a2, -j2_1 / j2a2, -j2_2 / j2a2, -j2_3 / j2a2
-        jcal = -1.0 / j2a2                                             # Jcal = [0 0 0 0 jcal] (19)
-        prev = st.l_row_prev
-        if prev is None or not h > 0.0:
-            ld0 = ld1 = ld2 = ld3 = 0.0                                # L_dot: its last row
-            jcal_dot = 0.0
-        else:
-            ld0, ld1 = (l0 - prev[0]) / h, (l1 - prev[1]) / h
-            ld2, ld3 = (l2 - prev[2]) / h, (l3 - prev[3]) / h
-            jcal_dot = (jcal - st.jcal4_prev) / h
-        st.l_row_prev, st.jcal4_prev = (l0, l1, l2, l3), jcal
-
-        # Force: lambda_h, e_lambda, the filter (29).
-        lam = math.sqrt(fx * fx + fy * fy + fz * fz)
-        e_lam = lam - ref.force
-        in_contact = lam > p.contact_threshold
-        kv = p.k_vartheta                                     # K_vartheta = diag(0, 0, kv, kv, kv)
-        vt0, vt1, vt2, vt3, vt4 = st.vartheta.tolist()
-        vd2 = -kv * vt2 - kv * j2_2 * e_lam                              # (29)
-        vd3 = -kv * vt3 - kv * j2_3 * e_lam
-        vd4 = -kv * vt4 - kv * j2_4 * e_lam
-
-        # Hybrid signals (31), (32), (35).
-        sigma = (r0 + vt0, r1 + vt1, r2 + vt2, r3 + vt3,               # (31)
-                 l0 * r0 + l1 * r1 + l2 * r2 + l3 * r3 + vt4)
-        v_h = (ur0 - vt0, ur1 - vt1, ur2 - vt2, ur3 - vt3,             # (32)
-               l0 * ur0 + l1 * ur1 + l2 * ur2 + l3 * ur3 - vt4)
-        vhd4 = (ld0 * ur0 + ld1 * ur1 + ld2 * ur2 + ld3 * ur3          # (35)
-                + (l0 * urd0 + l1 * urd1 + l2 * urd2 + l3 * urd3)) - vd4
-        sg0, sg1, sg2, sg3, sg4 = sigma
-        sig_norm = math.sqrt(sg0 * sg0 + sg1 * sg1 + sg2 * sg2 + sg3 * sg3 + sg4 * sg4)
-
-        # Regressor bounds Y_i and the robust adaptive term (38), (43).
-        q_dot_norm = math.sqrt(dx * dx + dy * dy + dth * dth + dth1 * dth1 + dth2 * dth2
-                               + dth3 * dth3)
-        jcal_norm = abs(jcal)
-        jcal_dot_norm = abs(jcal_dot)
-        b1, b2 = p.b_delta
-        vhd_norm = math.sqrt(urd0 * urd0 + urd1 * urd1 + (urd2 - vd2) ** 2
-                             + (urd3 - vd3) ** 2 + vhd4 * vhd4)
-        y1 = vhd_norm + (b1 * jcal_dot_norm + b2 * jcal_norm) * q_dot_norm
-        # The b1 |J| |q_ddot| term needs a measured acceleration: left out when
-        # drop_measured_acceleration (default); the paper variant estimates it
-        # by differencing q_dot.
+        (c, s, zeta2, z3, u, e, e_arm, a11, s3, eta_dot, u_t, u_r, r,              # (28), (39)
+         u_r_dot) = chained_errors(q, q_dot, t, ref, st.eta, mu, p)
+        (cx, cy, jz, grad_norm, n, j2, l_row, jcal, l_dot,                     # (16)-(20)
+         jcal_dot) = estimated_constraint(q, c, s, zeta2, w1, w2, st.l_row_prev,
+                                          st.jcal4_prev, h, g)
+        st.l_row_prev, st.jcal4_prev = l_row, jcal
+        lam, e_lam, in_contact, e_f, vt_dot = force_terms(f, n, j2, vt, ref.force, p)  # (29)
+        sigma, v, v_dot4, sig_norm = hybrid_signals(r, u_r, u_r_dot, l_row, l_dot, vt,
+                                                    vt_dot)                       # (31)-(35)
+        weight, c_hat_dot, leak = robust_term(                                    # (38), (43)
+            q_dot, st.q_dot_prev, h, u, z3, jcal, jcal_dot, u_r_dot, vt_dot, v_dot4, v, c_hat,
+            sig_norm, t, p)
         if not p.drop_measured_acceleration:
-            y1 += b1 * jcal_norm * self._q_ddot_norm(q_dot, h)
-        vh0, vh1, vh2, vh3, vh4 = v_h
-        v_norm = math.sqrt(vh0 * vh0 + vh1 * vh1 + vh2 * vh2 + vh3 * vh3 + vh4 * vh4)
-        zd1 = z3 * u0                                                  # zeta_dot of (8)
-        zeta_dot_norm = math.sqrt(u0 * u0 + zd1 * zd1 + u1 * u1 + u2 * u2 + u3 * u3
-                                  + u4 * u4)
-        y2 = v_norm + b1 * jcal_norm * q_dot_norm
-        y3 = zeta_dot_norm * y2
-        decay = 1.0 / (1.0 + t) ** 2
-        rho = decay + (p.decay_floor if p.adaptive_projection else 0.0)
-        leak = decay + (p.leak_floor if p.adaptive_projection else 0.0)
-        c_hat = st.c_hat.tolist()
-        weight = 0.0                                                   # sum_i of (38), NOTES 2
-        c_hat_dot = [0.0] * 5
-        ys = (y1, y2, y3, 1.0, 1.0)
-        for i in range(5):
-            c_i = c_hat[i]
-            by = p.beta[i] * ys[i]
-            denom = by * sig_norm + rho
-            weight += c_i * by * by / denom
-            c_hat_dot[i] = -leak * c_i + p.gamma[i] * by * by * sig_norm * sig_norm / denom  # (43)
+            st.q_dot_prev = q_dot
+        omega_hat_dot, tau_h = surface_compensation(                              # (40), (42)
+            cx, cy, jz, n, e_f, sigma, sig_norm, e_lam, st.omega_hat, p)
+        w_hat_dot = (surface_rate_from_force(cx, cy, grad_norm, n, lam, e_f, in_contact,
+                                             p.surface_gain, p.surface_isotropic)
+                     if p.surface_from_force else
+                     surface_rate_41(cx, cy, jz, grad_norm, lam, sigma))       # or (41)
+        tau_unsat, st.out_of_contact, approaching = control_efforts(                # (38)
+            sigma, weight, a11, s3, j2, u, e_lam, st.force_integral, in_contact,
+            st.out_of_contact, h, tau_h, zeta2, ref.force, g, p)
+        tau, wheel_sat, arm_sat = (saturate(tau_unsat, p.effort_limits) if p.saturate_efforts
+                                   else (tau_unsat, False, False))
+        eta, mu, vt, force_integral = integrate_filters(               # explicit Euler
+            h, st.eta, eta_dot, mu, u_t, vt, vt_dot, st.force_integral, e_lam, in_contact,
+            approaching, arm_sat, tau_unsat[4], p)
+        c_hat, w1, w2, omega_hat = integrate_estimates(
+            h, c_hat, c_hat_dot, leak, w1, w2, w_hat_dot, st.omega_hat, omega_hat_dot,
+            wheel_sat or arm_sat, p)
+        st.advance(eta, mu, vt, force_integral, c_hat, w1, w2, omega_hat)
+        self._record(e, e_arm, w1, w2, c_hat, tau_unsat, u, v, sigma, eta, lam, e_lam,
+                     omega_hat, sig_norm, in_contact, approaching, wheel_sat or arm_sat)
+        return np.array(tau)
 
-        # Surface-error compensation tau_h (40) and omega_hat (42).
-        s_phi_norm = 2.0 * (abs(cx) if abs(cx) > abs(cy) else abs(cy))  # ||S_Phi||
-        j_zeta_norm = math.sqrt(                                       # Frobenius bound
-            jz00 * jz00 + jz01 * jz01 + jz02 * jz02 + jz03 * jz03 + jz04 * jz04
-            + jz10 * jz10 + jz11 * jz11 + jz12 * jz12 + jz13 * jz13 + jz14 * jz14
-            + jz23 * jz23 + jz24 * jz24)
-        ef0, ef1, ef2 = n0 * lam - fx, n1 * lam - fy, n2 * lam - fz    # (27), NOTES 3
-        omega_hat_dot = 0.5 * sig_norm * j_zeta_norm * s_phi_norm ** 2  # (42)
-        if p.use_tau_h:
-            w = p.sat_width
-            gain = 0.5 * j_zeta_norm * (s_phi_norm ** 2 * st.omega_hat + 1.0
-                                        + (ef0 * ef0 + ef1 * ef1 + ef2 * ef2))
-            nz = n2 - 1.0                                              # dJ2^: vs nominal plane
-            d_j2 = (n0 * jz00 + n1 * jz10, n0 * jz01 + n1 * jz11, n0 * jz02 + n1 * jz12,
-                    n0 * jz03 + n1 * jz13 + nz * jz23, n0 * jz04 + n1 * jz14 + nz * jz24)
-            kl1 = p.k_lambda + 1.0
-            tau_h = [gain * _clip(sg / w, -1.0, 1.0) + kl1 * dj * e_lam    # (40), Rem. 4.2
-                     for sg, dj in zip(sigma, d_j2)]
-        else:
-            tau_h = (0.0, 0.0, 0.0, 0.0, 0.0)
-
-        # Surface estimate: (41) or the force-direction estimator.
-        if p.surface_from_force:
-            wd1, wd2 = self._surface_rate_from_force(cx, cy, grad_norm, n0, n1, n2, lam,
-                                                     ef0, ef1, ef2, in_contact)
-        else:
-            k_w = lam / grad_norm                                      # (41): S_Phi^T J_zeta sigma
-            wd1 = k_w * (2.0 * cx * (jz00 * sg0 + jz01 * sg1 + jz02 * sg2 + jz03 * sg3
-                                     + jz04 * sg4))
-            wd2 = k_w * (2.0 * cy * (jz10 * sg0 + jz11 * sg1 + jz12 * sg2 + jz13 * sg3
-                                     + jz14 * sg4))
-
-        # The control (38) in the coordinates of u, then tau = B2^-1 (...).
-        normal_cmd = -ref.force + p.k_lambda * e_lam
-        if p.force_integral:
-            normal_cmd += p.k_force_integral * st.force_integral
-        # Contact-loss mode: out of contact for longer than contact_loss_delay,
-        # the normal channel pushes with lambda_d alone and brakes the tip's
-        # speed along the estimated normal, J2 u, to -approach_speed.
-        st.out_of_contact = 0.0 if in_contact else st.out_of_contact + h
-        approaching = p.contact_loss_mode and st.out_of_contact > p.contact_loss_delay
-        if approaching:
-            v_n = j2_0 * u0 + j2_1 * u1 + j2_2 * u2 + j2_3 * u3 + j2_4 * u4
-            normal_cmd = -ref.force - p.approach_gain * (v_n + p.approach_speed)
-        ks0, ks1, ks2, ks3, ks4 = p.k_sigma
-        th0, th1_, th2_, th3_, th4 = tau_h
-        f0 = -weight * sg0 - ks0 * sg0 - a11 + j2_0 * normal_cmd - th0   # A1 = (a11, s3) (39)
-        f1 = -weight * sg1 - ks1 * sg1 - s3 + j2_1 * normal_cmd - th1_
-        f2 = -weight * sg2 - ks2 * sg2 + j2_2 * normal_cmd - th2_
-        f3 = -weight * sg3 - ks3 * sg3 + j2_3 * normal_cmd - th3_
-        f4 = -weight * sg4 - ks4 * sg4 + j2_4 * normal_cmd - th4
-        kb = g.r / (2.0 * g.l)                                         # B2^-1: 2x2 base block
-        tau = [-kb * f0 + kb * (zeta2 + g.l) * f1, kb * f0 - kb * (zeta2 - g.l) * f1,
-               f2, f3, f4]
-        tau_unsat = tuple(tau)
-        if p.saturate_efforts:
-            wheel_sat, arm_sat = self._clip_efforts(tau)
-        else:
-            wheel_sat = arm_sat = False
-        saturated = wheel_sat or arm_sat
-
-        # Advance the states (explicit Euler over the measured period).
-        aw = p.saturate_efforts            # anti-windup switch
-        eta = st.eta + h * eta_dot
-        if p.bound_references:
-            eta = _clip(eta, -p.eta_max, p.eta_max)
-        st.eta = eta
-        if not (aw and arm_sat):
-            mu = st.mu
-            mu[0], mu[1], mu[2], mu[3] = mu0 + h * ut0, mu1 + h * ut1, mu2 + h * ut2, mu3 + h * ut3
-        vt = st.vartheta
-        if not approaching:                # (29) holds while re-approaching
-            vt[2], vt[3], vt[4] = vt2 + h * vd2, vt3 + h * vd3, vt4 + h * vd4
-        if p.force_integral and in_contact and not (aw and abs(tau_unsat[4]) >
-                                                    p.effort_limits[4]):
-            st.force_integral += h * e_lam
-        clamp_growth = aw and saturated
-        project = p.adaptive_projection
-        c_min, c_max = p.c_hat_min, p.c_hat_max
-        for i in range(5):
-            c_i, cd = c_hat[i], c_hat_dot[i]
-            if clamp_growth and -leak * c_i < cd:
-                cd = -leak * c_i
-            c_i += h * cd
-            if project:
-                c_i = _clip(c_i, c_min, c_max)
-            c_hat[i] = c_i
-        w1 += h * wd1
-        w2 += h * wd2
-        omega_hat = st.omega_hat + h * omega_hat_dot
-        if project:
-            lo, hi = p.surface_bounds
-            w1, w2 = _clip(w1, lo, hi), _clip(w2, lo, hi)
-            if omega_hat > p.omega_hat_max:
-                omega_hat = p.omega_hat_max
-        ch, wh = st.c_hat, st.w_hat
-        ch[0], ch[1], ch[2], ch[3], ch[4] = c_hat
-        wh[0], wh[1] = w1, w2
-        st.omega_hat = omega_hat
-
+    def _record(self, e, e_arm, w1, w2, c_hat, tau_unsat, u, v, sigma, eta, lam, e_lam,
+                omega_hat, sig_norm, in_contact, approaching, saturated):
+        """Write the signals of the step into the telemetry (its arrays in place)."""
         tel = self.telemetry
-        self._tel_buf[:] = (e1, e2, e3, ea1, ea2, w1, w2, *c_hat, *tau_unsat,
-                            u0, u1, u2, u3, u4, *v_h, *sigma)
+        _pack_telemetry(self._tel_buf, 0, *e, *e_arm, w1, w2, *c_hat, *tau_unsat, *u, *v,
+                        *sigma)
         (tel.e, tel.e_arm, tel.w_hat, tel.c_hat, tel.tau_unsat, tel.u, tel.u_ref,
          tel.sigma) = self._tel_views
         tel.eta = eta
@@ -473,109 +308,8 @@ class ForceMotionLaw:
         tel.in_contact = in_contact
         tel.approaching = approaching
         tel.saturated = saturated
-        return np.array(tau)
-
-    # -- pieces ----------------------------------------------------------------
-    def _bound_base_reference(self, zeta2, u1r, u2r):
-        """
-        Bound the base reference's forward speed and lateral acceleration |v w|.
-
-        The yaw rate w = u1r keeps priority (turning on the spot needs no
-        lateral acceleration): the forward speed v = zeta2 u1r + u2r is
-        clipped to speed_max and to lateral_accel_max / |w|; u2r follows.
-        """
-        p = self._p
-        v = zeta2 * u1r + u2r
-        w = abs(u1r) if abs(u1r) > 1e-9 else 1e-9
-        v_max = p.lateral_accel_max / w
-        if p.speed_max < v_max:
-            v_max = p.speed_max
-        if abs(v) <= v_max:
-            return u1r, u2r
-        v = math.copysign(v_max, v)
-        return u1r, v - zeta2 * u1r
-
-    def _surface_rate_from_force(self, cx, cy, grad_norm, n0, n1, n2, lam, ef0, ef1, ef2,
-                                 in_contact):
-        """
-        Damped Gauss-Newton rate on 0.5 |n_hat(W_hat) lambda - F|^2 while in contact.
-
-        The rate is -gamma (J^T J + eps I)^-1 J^T e_f with J = d e_f / d W_hat, so
-        both entries of W_hat converge at about gamma whatever chi_x and chi_y;
-        eps (1 % of the mean eigenvalue) keeps it bounded where a column of J
-        vanishes (chi_x or chi_y near 0). The 2x2 system is solved in closed form.
-        """
-        if not in_contact:
-            return 0.0, 0.0
-        # d n_hat / d W_hat = (I - n n^T) S_Phi / |grad|, S_Phi columns 2 chi_x e_x, 2 chi_y e_y
-        sx, sy = 2.0 * cx, 2.0 * cy
-        j00 = lam * ((1.0 - n0 * n0) * sx) / grad_norm                 # d e_f / d W_hat
-        j10 = lam * ((0.0 - n1 * n0) * sx) / grad_norm
-        j20 = lam * ((0.0 - n2 * n0) * sx) / grad_norm
-        j01 = lam * ((0.0 - n0 * n1) * sy) / grad_norm
-        j11 = lam * ((1.0 - n1 * n1) * sy) / grad_norm
-        j21 = lam * ((0.0 - n2 * n1) * sy) / grad_norm
-        gain = self._p.surface_gain
-        if self._p.surface_isotropic:
-            # One alpha: W_hat = [a, a], d e_f / d a is the sum of the two columns.
-            k0, k1, k2 = j00 + j01, j10 + j11, j20 + j21
-            col2 = k0 * k0 + k1 * k1 + k2 * k2
-            rate = -gain * (k0 * ef0 + k1 * ef1 + k2 * ef2) / (col2 + 1e-12)
-            return rate, rate
-        a = j00 * j00 + j10 * j10 + j20 * j20                          # J^T J = [[a, b], [b, d]]
-        b = j00 * j01 + j10 * j11 + j20 * j21
-        d = j01 * j01 + j11 * j11 + j21 * j21
-        eps = 0.005 * (a + d) + 1e-12
-        a += eps
-        d += eps
-        r0 = j00 * ef0 + j10 * ef1 + j20 * ef2                         # J^T e_f
-        r1 = j01 * ef0 + j11 * ef1 + j21 * ef2
-        det = a * d - b * b
-        return -gain * ((d * r0 - b * r1) / det), -gain * ((a * r1 - b * r0) / det)
 
     def _saturate(self, tau):
         """Clip efforts; the two wheels are scaled together to keep their ratio."""
-        out = _floats(tau)
-        wheel_sat, arm_sat = self._clip_efforts(out)
+        out, wheel_sat, arm_sat = saturate(_floats(tau), self._p.effort_limits)
         return np.array(out), wheel_sat, arm_sat
-
-    def _clip_efforts(self, tau):
-        """Saturate the list tau in place as _saturate does; return (wheel_sat, arm_sat)."""
-        lim = self._p.effort_limits
-        wheel_l, wheel_r = abs(tau[0]) / lim[0], abs(tau[1]) / lim[1]
-        wheel = wheel_l if wheel_l > wheel_r else wheel_r
-        wheel_sat = wheel > 1.0
-        if wheel_sat:
-            # The division can leave the larger wheel an ulp above its limit.
-            tau[0] = _clip(tau[0] / wheel, -lim[0], lim[0])
-            tau[1] = _clip(tau[1] / wheel, -lim[1], lim[1])
-        arm_sat = False
-        for i in (2, 3, 4):
-            if abs(tau[i]) > lim[i]:
-                tau[i] = math.copysign(lim[i], tau[i])
-                arm_sat = True
-        return wheel_sat, arm_sat
-
-    def _filter_force(self, fx, fy, fz, a):
-        """
-        Low-pass the contact force: F_f += a (F - F_f), a = 1 - exp(-2 pi f_c h).
-
-        The exact step of a first-order lag over the measured period h, so the
-        cutoff holds at any rate; the first call starts from the measurement.
-        """
-        st = self.state
-        prev = st.force_filtered
-        if prev is not None:
-            px, py, pz = prev
-            fx, fy, fz = px + a * (fx - px), py + a * (fy - py), pz + a * (fz - pz)
-        st.force_filtered = (fx, fy, fz)
-        return fx, fy, fz
-
-    def _q_ddot_norm(self, q_dot, h):
-        """Return |q_dot - q_dot of the previous call| / h (0 on the first call)."""
-        st = self.state
-        prev = st.q_dot_prev
-        st.q_dot_prev = list(q_dot)
-        if prev is None or h <= 0.0:
-            return 0.0
-        return math.sqrt(sum(((a - b) / h) ** 2 for a, b in zip(q_dot, prev)))

@@ -23,14 +23,22 @@ reset() is ``LawState.initial(config)``; nothing else holds state.
 """
 
 from dataclasses import dataclass
+import struct
 from typing import Optional
 
 import numpy as np
 
 
+# mu (4), vartheta (5), c_hat (5) and W_hat (2) are views of one array of 16
+# floats, so that a step reads them with one tolist() and writes them with one
+# pack_into (a third of the cost of item assignments).
+MU, VARTHETA, C_HAT, W_HAT = slice(0, 4), slice(4, 9), slice(9, 14), slice(14, 16)
+_pack_arrays = struct.Struct('16d').pack_into
+
+
 @dataclass(eq=False, slots=True)
 class LawState:
-    """The states of ForceMotionLaw; arrays are updated in place by ``advance``."""
+    """The states of ForceMotionLaw; the arrays are updated in place by ``advance``."""
 
     eta: float                         # (28)
     mu: np.ndarray                     # (4) mu_dot = u~, (30)
@@ -45,32 +53,29 @@ class LawState:
     l_row_prev: Optional[tuple]        # last row of the previous L of (16) (4)
     jcal4_prev: Optional[float]        # the one nonzero entry of the previous Jcal (19)
     q_dot_prev: Optional[list]         # previous q_dot (6), for the paper variant's q_ddot
+    arrays: np.ndarray                 # (16) mu, vartheta, c_hat, W_hat are views of it
 
     @classmethod
     def initial(cls, config):
         """Return the state before the first step under config (c_hat, W_hat from it)."""
+        arrays = np.zeros(16)
+        arrays[C_HAT] = config.c_hat_initial
+        arrays[W_HAT] = config.surface_initial
         return cls(
-            eta=0.0, mu=np.zeros(4), vartheta=np.zeros(5), force_integral=0.0,
-            out_of_contact=0.0, force_filtered=None,
-            c_hat=np.array(config.c_hat_initial, dtype=float),
-            w_hat=np.full(2, config.surface_initial), omega_hat=0.0,
-            t_prev=None, l_row_prev=None, jcal4_prev=None, q_dot_prev=None)
+            eta=0.0, mu=arrays[MU], vartheta=arrays[VARTHETA], force_integral=0.0,
+            out_of_contact=0.0, force_filtered=None, c_hat=arrays[C_HAT],
+            w_hat=arrays[W_HAT], omega_hat=0.0, t_prev=None, l_row_prev=None,
+            jcal4_prev=None, q_dot_prev=None, arrays=arrays)
 
     def advance(self, eta, mu, vartheta, force_integral, c_hat, w1, w2, omega_hat):
         """
         Take the integrated states of one step.
 
-        mu (4), vartheta (its three arm entries) and c_hat (5) are sequences
-        of floats; the arrays keep their identity (callers may hold them).
+        mu (4), vartheta (5) and c_hat (5) are sequences of floats; they are
+        written into the arrays, which keep their identity (callers may hold
+        them).
         """
         self.eta = eta
-        m = self.mu
-        m[0], m[1], m[2], m[3] = mu
-        v = self.vartheta
-        v[2], v[3], v[4] = vartheta
         self.force_integral = force_integral
-        ch = self.c_hat
-        ch[0], ch[1], ch[2], ch[3], ch[4] = c_hat
-        wh = self.w_hat
-        wh[0], wh[1] = w1, w2
         self.omega_hat = omega_hat
+        _pack_arrays(self.arrays, 0, *mu, *vartheta, *c_hat, w1, w2)
