@@ -22,7 +22,7 @@ previous step (its time stamp, the last row of L, Jcal, q_dot). The law's
 reset() is ``LawState.initial(config)``; nothing else holds state.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 import struct
 from typing import Optional
 
@@ -33,6 +33,7 @@ import numpy as np
 # floats, so that a step reads them with one tolist() and writes them with one
 # pack_into (a third of the cost of item assignments).
 MU, VARTHETA, C_HAT, W_HAT = slice(0, 4), slice(4, 9), slice(9, 14), slice(14, 16)
+_VIEWS = ('mu', 'vartheta', 'c_hat', 'w_hat')
 _pack_arrays = struct.Struct('16d').pack_into
 
 
@@ -66,6 +67,17 @@ class LawState:
             out_of_contact=0.0, force_filtered=None, c_hat=arrays[C_HAT],
             w_hat=arrays[W_HAT], omega_hat=0.0, t_prev=None, l_row_prev=None,
             jcal4_prev=None, q_dot_prev=None, arrays=arrays)
+
+    def __getstate__(self):
+        """Return the fields for copy and pickle; the four views are rebuilt from arrays."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in _VIEWS}
+
+    def __setstate__(self, state):
+        """Set the fields of a copy; mu, vartheta, c_hat, W_hat become views of its arrays."""
+        for name, value in state.items():
+            setattr(self, name, value)
+        a = self.arrays
+        self.mu, self.vartheta, self.c_hat, self.w_hat = a[MU], a[VARTHETA], a[C_HAT], a[W_HAT]
 
     def advance(self, eta, mu, vartheta, force_integral, c_hat, w1, w2, omega_hat):
         """

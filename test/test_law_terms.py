@@ -21,8 +21,10 @@ differences where it differentiates analytically, the paper's formulas
 where it fuses them. Then LawState: reset() gives back the initial state.
 """
 
+import copy
 import dataclasses
 import math
+import pickle
 
 from mobman_control import kinematics as kin
 from mobman_control import law_terms as terms
@@ -535,3 +537,21 @@ def test_state_arrays_are_views_of_one_buffer_and_keep_their_identity():
                6.0, 7.0)
     assert st.arrays.tolist() == [1.0] * 4 + [0.0, 0.0, 2.0, 2.0, 2.0] + [4.0] * 5 + [5.0, 6.0]
     assert (law.eta, law.force_integral, law.omega_hat) == (0.1, 3.0, 7.0)
+
+
+def test_a_copied_state_keeps_its_arrays_as_views():
+    """copy.deepcopy and pickle of a LawState give a state that steps as the original."""
+    meas = _measurements(60)
+    law = ForceMotionLaw(DEFAULT, G, REF, 1e-3)
+    for m in meas[:20]:
+        law.step(m)
+    for twin in (copy.deepcopy(law.state), pickle.loads(pickle.dumps(law.state))):
+        assert twin.arrays is not law.state.arrays
+        for name in ('mu', 'vartheta', 'c_hat', 'w_hat'):
+            assert np.shares_memory(getattr(twin, name), twin.arrays)
+        assert _states_equal(twin, law.state) == []
+    other = ForceMotionLaw(DEFAULT, G, REF, 1e-3)
+    other.state = copy.deepcopy(law.state)
+    for m in meas[20:]:
+        assert law.step(m).tobytes() == other.step(m).tobytes()
+    assert _states_equal(law.state, other.state) == []
