@@ -15,9 +15,10 @@
 """
 What the law sees: time, q, q_dot and the contact force in the world frame.
 
-Both the in-process runner and the controller node build a Measurement
-with ``from_sensors`` from the same float64 numbers (odometry, joint states,
-the sensor wrench), so the two paths feed the law identical inputs.
+A Measurement is built in one way, ``from_sensors``, from the numbers a
+robot's sensors report (odometry, arm joint states, the sensor wrench). The
+in-process runner and the controller node both call it on the same float64
+numbers, so the two paths feed the law identical inputs.
 """
 
 from dataclasses import dataclass
@@ -80,7 +81,7 @@ _HALF_PI = 0.5 * math.pi
 _G0, _G1, _G2 = GRAVITY.tolist()
 
 
-def new_measurement(t, q, q_dot, force):
+def _new_measurement(t, q, q_dot, force):
     """Return Measurement(t, q, q_dot, force), made at half the cost of its __init__."""
     # The frozen dataclass's __init__ sets each field via object.__setattr__;
     # filling __dict__ at once gives the same object (type, fields, equality).
@@ -89,15 +90,14 @@ def new_measurement(t, q, q_dot, force):
     return meas
 
 
-def measure(t, x, y, qx, qy, qz, qw, vf, vl, wz, a0, a1, a2, d0, d1, d2, f0, f1, f2,
-            tool_mass):
+def _measure(t, x, y, qx, qy, qz, qw, vf, vl, wz, a0, a1, a2, d0, d1, d2, f0, f1, f2,
+             tool_mass):
     """
-    Return (t, q, q_dot, force) as tuples of floats: from_sensors on floats.
+    Return (t, q, q_dot, force) as tuples of floats: the arithmetic of from_sensors.
 
-    All arguments are Python floats (from_sensors converts them; the
-    in-process runner has them so): the pose (x, y, qx..qw), the base-frame
+    All arguments are Python floats: the pose (x, y, qx..qw), the base-frame
     twist (vf, vl, wz), the arm positions a* and rates d*, the sensor force
-    f*. Raises MeasurementError on a non-finite result, as from_sensors.
+    f*. Raises MeasurementError on a non-finite result.
     """
     # The arithmetic of the NumPy original, step for step on the same floats
     # (yaw_from_quaternion, sensor_rotation, contact_force_world), so the
@@ -144,9 +144,9 @@ def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
     a0, a1, a2 = arm_positions[0], arm_positions[1], arm_positions[2]
     d0, d1, d2 = arm_velocities[0], arm_velocities[1], arm_velocities[2]
     f0, f1, f2 = sensor_force
-    t, q, q_dot, force = measure(
+    t, q, q_dot, force = _measure(
         float(t), float(x), float(y), float(qx), float(qy), float(qz), float(qw),
         float(base_twist[0]), float(base_twist[1]), float(base_twist[5]),
         float(a0), float(a1), float(a2), float(d0), float(d1), float(d2),
         float(f0), float(f1), float(f2), float(tool_mass))
-    return new_measurement(t, _array(q), _array(q_dot), _array(force))
+    return _new_measurement(t, _array(q), _array(q_dot), _array(force))

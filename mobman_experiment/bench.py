@@ -57,7 +57,7 @@ from .inputs import InputError
 from .inputs import load_inputs
 from .inputs import usage_error
 from .recorder import Recorder
-from .runner import _measure_world, desired_q, measurement_of, run
+from .runner import desired_q, measurement_of, run
 
 GOAL_LAW_TO_PHYSICS = 1.0      # the law costs no more than one physics step
 GOAL_LAW_US = 100.0            # ... and a median well under 100 us
@@ -163,11 +163,11 @@ def law_vs_physics(scenario, config, steps, with_reference=True):
 
 def inprocess_shares(scenario, config, duration, truth=True):
     """
-    Run the runner's loop (its fault-free path) with a timer around each part.
+    Run the runner's loop (without faults) with a timer around each part.
 
     Physics is ``World.step`` (PyBullet's stepSimulation and the state read
     that follows it); law is ``ForceMotionLaw.step``; everything else is the
-    measurement from the world's floats, the efforts, the contact truth and
+    sensor read and the measurement, the efforts, the contact truth and
     the recorder. Returns the RTF of this instrumented loop and the shares.
     """
     geometry, reference, dt = law_setup(scenario)
@@ -182,7 +182,7 @@ def inprocess_shares(scenario, config, duration, truth=True):
         start = pc()
         for _ in range(steps):
             t0 = pc()
-            meas = _measure_world(world, tool_mass)
+            meas = measurement_of(read_sensors(world), tool_mass)
             t1 = pc()
             tau = law.step(meas)
             t2 = pc()

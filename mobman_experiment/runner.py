@@ -19,11 +19,6 @@ Each step: the world's sensors are read (mobman_sim.sensors), the law's
 measurement is built from them exactly as the controller node builds it from
 messages (mobman_control.measurement.from_sensors), the law returns efforts,
 the world applies them and steps. One Recorder takes every step.
-
-Without faults the step takes a shorter road to the same floats: the
-world's sensor values go straight to measurement.measure (what from_sensors
-runs) through the helpers read_sensors uses, without the SensorReadings and
-arrays in between (test/test_hot_path.py checks the identity).
 """
 
 from dataclasses import dataclass
@@ -33,9 +28,9 @@ import time
 
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
-from mobman_control.measurement import from_sensors, measure, MeasurementError, new_measurement
+from mobman_control.measurement import from_sensors, MeasurementError
 from mobman_sim.sensor_faults import FaultInjector
-from mobman_sim.sensors import odometry, read_sensors, stamp_time
+from mobman_sim.sensors import read_sensors
 from mobman_sim.world import World
 import numpy as np
 
@@ -54,7 +49,7 @@ class RunResult:
 
 
 def measurement_of(readings, tool_mass):
-    """Build the law's Measurement from SensorReadings (arm joints are the last 3)."""
+    """Return from_sensors of SensorReadings (the arm joints are the last three)."""
     return from_sensors(readings.t, readings.base_pose, readings.base_twist,
                         readings.joint_positions[2:], readings.joint_velocities[2:],
                         readings.wrench_force, tool_mass)
@@ -65,24 +60,6 @@ def desired_q(reference, t):
     a = reference.rate * t
     return (reference.radius * math.cos(a), reference.radius * math.sin(a), a,
             reference.theta1, reference.theta2)
-
-
-def _measure_world(world, tool_mass):
-    """
-    Return measurement_of(read_sensors(world), tool_mass), from floats.
-
-    The same functions on the same floats as that path (and the controller
-    node's from_sensors), without the SensorReadings and the arrays between.
-    q, q_dot and force are tuples of floats: the law and the recorder take
-    any sequence, and a tuple is cheaper to make and to read than an array.
-    """
-    t, row, _ = world.sensor_values()
-    (x, y, theta, th1, th2, th3, vx, vy, wz, dth1, dth2, dth3,
-     _, _, _, _, fx, fy, fz, _, _, _) = row
-    qz, qw, vf, vl = odometry(theta, vx, vy)
-    t, q, q_dot, force = measure(stamp_time(t), x, y, 0.0, 0.0, qz, qw, vf, vl, wz,
-                                 th1, th2, th3, dth1, dth2, dth3, fx, fy, fz, tool_mass)
-    return new_measurement(t, q, q_dot, force)
 
 
 class _Progress:
@@ -139,25 +116,20 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
         contact_truth = world.read_contact_truth
         step = world.step
         for k in range(steps):
-            if inject is None:
-                meas = _measure_world(world, tool_mass)
+            readings = read_sensors(world)
+            received = readings
+            if inject is not None:
+                world.push_tool(inject.tool_push(readings.t))
+                received = inject(readings)
+            if received is not None:
+                meas = measurement_of(received, tool_mass)
                 try:
                     tau = law_step(meas)
                 except MeasurementError:
                     tau = np.zeros(5)  # refused as implausible: no push, states kept
-            else:
-                readings = read_sensors(world)
-                world.push_tool(inject.tool_push(readings.t))
-                received = inject(readings)
-                if received is not None:
-                    meas = measurement_of(received, tool_mass)
-                    try:
-                        tau = law_step(meas)
-                    except MeasurementError:
-                        tau = np.zeros(5)  # refused as implausible: no push, states kept
-                # else: a lost state step holds the last efforts
-                if received is not readings:   # record the true state, not the faulty one
-                    meas = measurement_of(readings, tool_mass)
+            # else: a lost state step holds the last efforts
+            if received is not readings:   # record the true state, not the faulty one
+                meas = measurement_of(readings, tool_mass)
             # set_efforts raises ValueError (changing nothing) on a non-finite
             # effort: then stop pushing, as the world refuses them.
             try:

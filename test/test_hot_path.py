@@ -20,14 +20,12 @@ from_sensors ran before the float fast path; the in-process runner, the
 simulator node and the controller node must feed the law the same floats.
 """
 
-from dataclasses import FrozenInstanceError
 import math
 
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
-from mobman_control.measurement import (contact_force_world, from_sensors, measure,
-                                        Measurement, MeasurementError, new_measurement,
-                                        yaw_from_quaternion)
+from mobman_control.measurement import (contact_force_world, from_sensors,
+                                        MeasurementError, yaw_from_quaternion)
 from mobman_control.params import load_config
 from mobman_experiment.recorder import Recorder
 from mobman_experiment.runner import desired_q, measurement_of, run
@@ -129,26 +127,6 @@ def test_from_sensors_matches_the_numpy_original_bit_for_bit():
         assert got == (bits(q), bits(q_dot), bits(force)), args
 
 
-def test_new_measurement_is_a_measurement():
-    fields = (1.5, (1.0, 2.0, 3.0, 4.0, 5.0, 6.0), (0.0,) * 6, (1.0, 2.0, 3.0))
-    m = new_measurement(*fields)
-    assert type(m) is Measurement and m == Measurement(*fields)
-    assert (m.t, m.q, m.q_dot, m.force) == fields
-    with pytest.raises(FrozenInstanceError):
-        m.t = 2.0
-
-
-def test_measure_is_from_sensors_on_floats():
-    rng = np.random.default_rng(7)
-    for t, pose, twist, arm, rates, force, mass in random_inputs(rng, 2000):
-        m = from_sensors(t, pose, twist, arm, rates, force, mass)
-        t2, q, q_dot, f = measure(t, pose[0], pose[1], *pose[3:], twist[0], twist[1],
-                                  twist[5], *arm, *rates, *force, mass)
-        assert t2 == m.t
-        assert (bits(q), bits(q_dot), bits(f)) == (bits(m.q), bits(m.q_dot), bits(m.force))
-
-
-@pytest.mark.filterwarnings('ignore:invalid value encountered:RuntimeWarning')
 def test_from_sensors_refuses_non_finite_values_as_before():
     good = (1.0, (1.0, 2.0, 0.5, 0.0, 0.0, 0.6, 0.8), (0.1, 0.2, 0.0, 0.0, 0.0, 0.3),
             (1.5, 1.4, 0.05), (0.1, -0.1, 0.01), (1.0, 2.0, -10.0), 0.05)
