@@ -29,11 +29,11 @@ from mobman_control import kinematics as kin
 from mobman_control.law import ForceMotionLaw, Reference
 from mobman_control.law_setup import law_setup
 from mobman_control.measurement import Measurement
-from mobman_control.params import load_config, SCHEMA
-from mobman_experiment.cli import default_path
+from mobman_control.params import LAW_SCHEMA, load_config
 from mobman_experiment.runner import measurement_of
 from mobman_sim.scenario import load_scenario
 from mobman_sim.sensors import read_sensors
+from mobman_sim.share import package_file as default_path
 from mobman_sim.world import World
 import numpy as np
 import pytest
@@ -44,7 +44,7 @@ ATOL = 1e-9
 # after the frozen reference: they are off in every comparison here
 # (test_law.py tests them).
 AFTER_REFERENCE = {'contact_loss_mode': False, 'c_hat_min': 0.0, 'force_filter_cutoff': 0.0}
-SWITCHES = tuple(s.name for s in SCHEMA if s.type == 'bool' and s.name != 'contact_loss_mode')
+SWITCHES = tuple(s.name for s in LAW_SCHEMA if s.type == 'bool' and s.name != 'contact_loss_mode')
 STATES = ('eta', 'mu', 'vartheta', 'force_integral', 'c_hat', 'w_hat', 'omega_hat',
           'alpha_hat', 't_prev')
 TELEMETRY = ('e', 'e_arm', 'eta', 'force', 'force_error', 'w_hat', 'c_hat', 'omega_hat',
