@@ -166,7 +166,7 @@ class ForceMotionLaw:
     is the identity but for a 2x2 block, J_zeta has three known zeros, and
     the 2x2 solve of the surface estimator is done in closed form. The
     numbers are those of the matrix form to float noise
-    (test/test_law_equivalence.py checks it against the NumPy original).
+    (test/unit/test_law_equivalence.py checks it against the NumPy original).
     """
 
     def __init__(self, config: Config, geometry: kin.Geometry, reference: Reference,

@@ -101,7 +101,7 @@ def _measure(t, x, y, qx, qy, qz, qw, vf, vl, wz, a0, a1, a2, d0, d1, d2, f0, f1
     """
     # The arithmetic of the NumPy original, step for step on the same floats
     # (yaw_from_quaternion, sensor_rotation, contact_force_world), so the
-    # numbers are bit-identical (test/test_hot_path.py checks).
+    # numbers are bit-identical (test/unit/test_hot_path.py checks).
     psi = _atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
     theta = psi - _HALF_PI              # paper heading: forward is theta + pi/2
     cpsi, spsi = _cos(psi), _sin(psi)

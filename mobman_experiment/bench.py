@@ -98,8 +98,9 @@ def machine():
 
 
 def _reference_law():
-    """Return the frozen NumPy law class (test/law_reference.py) of a source tree, or None."""
-    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'test')
+    """Return the frozen NumPy law class (test/support/law_reference.py) of a source tree."""
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'test',
+                        'support')
     if not os.path.exists(os.path.join(path, 'law_reference.py')):
         return None
     sys.path.insert(0, path)
@@ -409,7 +410,7 @@ def report(r):
              f'p99 {_fmt(r["physics_us_p99"], ".1f")} us   (World.step)',
              f'   ratio    {_fmt(r["law_to_physics_ratio"], ".3f")}']
     if r.get('law_reference_us_median') is not None:
-        lines.append(f'   frozen NumPy law (test/law_reference.py) median '
+        lines.append(f'   frozen NumPy law (test/support/law_reference.py) median '
                      f'{r["law_reference_us_median"]:.1f} us, p99 '
                      f'{r["law_reference_us_p99"]:.1f} us: '
                      f'{r["law_speedup_vs_reference"]:.1f}x slower')

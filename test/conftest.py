@@ -13,7 +13,13 @@
 # limitations under the License.
 
 """
-Make test helpers in this folder importable, register markers and hypothesis profiles.
+The suite's set-up: helpers importable, markers, hypothesis profiles.
+
+The tests are in folders by kind: unit/ (the law, the physics, files and
+recorder, no ROS), closed_loop/ (simulator and law run together in one
+process), ros/ (nodes, wire format, parameters, lockstep over DDS, colcon)
+and lint/ (ament linters and the package's layering); support/ holds the
+helpers they import (ROS fixtures, the frozen reference law, paths).
 
 Two hypothesis profiles, chosen by the environment variable HYPOTHESIS_PROFILE:
 
@@ -58,7 +64,7 @@ if PROFILE not in PROFILES:
                             f'(test/conftest.py has {", ".join(PROFILES)})')
 settings.load_profile(PROFILE)
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), 'support'))
 
 
 def examples(n):

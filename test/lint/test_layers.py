@@ -28,8 +28,8 @@ import ast
 import os
 
 import pytest
+from repo_paths import ROOT
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PACKAGES = ('mobman_control', 'mobman_sim', 'mobman_ros', 'mobman_experiment')
 
 #: What each package may import of the others.

@@ -12,16 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-from lint_paths import LINT_PATHS
+from ament_pep257.main import main
 import pytest
-
-ament_copyright_main = pytest.importorskip(
-    'ament_copyright.main',
-    reason='ament_copyright is not installed (it is not on PyPI)').main
+from repo_paths import LINT_PATHS
 
 
-@pytest.mark.copyright
 @pytest.mark.linter
-def test_copyright():
-    rc = ament_copyright_main(argv=LINT_PATHS)
-    assert rc == 0, 'Found errors'
+@pytest.mark.pep257
+def test_pep257():
+    rc = main(argv=LINT_PATHS)
+    assert rc == 0, 'Found code style errors / warnings'

@@ -24,9 +24,8 @@ from mobman_sim.scenario import (load_scenario, paper_scenario_path, scenario_fr
 from mobman_sim.surface import Surface
 import numpy as np
 import pytest
+from repo_paths import ROOT
 import yaml
-
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def raw_paper():

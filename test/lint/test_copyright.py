@@ -12,15 +12,16 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-from ament_flake8.main import main_with_errors
-from lint_paths import LINT_PATHS
 import pytest
+from repo_paths import LINT_PATHS
+
+ament_copyright_main = pytest.importorskip(
+    'ament_copyright.main',
+    reason='ament_copyright is not installed (it is not on PyPI)').main
 
 
-@pytest.mark.flake8
+@pytest.mark.copyright
 @pytest.mark.linter
-def test_flake8():
-    rc, errors = main_with_errors(argv=LINT_PATHS)
-    assert rc == 0, \
-        'Found %d code style errors / warnings:\n' % len(errors) + \
-        '\n'.join(errors)
+def test_copyright():
+    rc = ament_copyright_main(argv=LINT_PATHS)
+    assert rc == 0, 'Found errors'

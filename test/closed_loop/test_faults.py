@@ -21,8 +21,7 @@ from mobman_experiment.sweep import load_sweep, run_sweep, SweepError
 from mobman_sim.sensor_faults import FaultError, FaultInjector, faults_from_dict
 from mobman_sim.sensors import SensorReadings
 import pytest
-
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from repo_paths import ROOT
 
 
 def _readings(t, force=(1.0, 2.0, 3.0)):

@@ -31,6 +31,7 @@ changes; the controller node then publishes zeros (test_bad_input.py).
 
 import math
 
+from conftest import examples
 from hypothesis import given
 from hypothesis import settings
 from hypothesis import strategies as st
@@ -203,7 +204,7 @@ def inadmissible():
                      st.tuples(*[big] * 6), st.tuples(*[big] * 3))
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=examples(80), deadline=None)
 @given(name=st.sampled_from(sorted(CONFIGS)), t0=st.floats(0.0, 600.0),
        seq=st.lists(admissible(), min_size=1, max_size=8))
 def test_random_admissible_states(name, t0, seq):
@@ -213,7 +214,7 @@ def test_random_admissible_states(name, t0, seq):
         step_checked(law, measurement(t0 + k * DT, q, q_dot, force))
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=examples(80), deadline=None)
 @given(name=st.sampled_from(sorted(CONFIGS)), t0=st.floats(0.0, 1e6),
        seq=st.lists(inadmissible(), min_size=1, max_size=8),
        dts=st.lists(st.sampled_from([0.0, DT, 1e-9, 0.5]), min_size=8, max_size=8))

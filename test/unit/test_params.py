@@ -22,8 +22,7 @@ from mobman_control.params import node_schema
 from mobman_control.params_docs import shipped_files
 from mobman_control.params_docs import with_tables
 import pytest
-
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from repo_paths import ROOT
 
 
 @pytest.mark.parametrize('rel', sorted(shipped_files()))

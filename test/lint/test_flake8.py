@@ -12,13 +12,15 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-from ament_pep257.main import main
-from lint_paths import LINT_PATHS
+from ament_flake8.main import main_with_errors
 import pytest
+from repo_paths import LINT_PATHS
 
 
+@pytest.mark.flake8
 @pytest.mark.linter
-@pytest.mark.pep257
-def test_pep257():
-    rc = main(argv=LINT_PATHS)
-    assert rc == 0, 'Found code style errors / warnings'
+def test_flake8():
+    rc, errors = main_with_errors(argv=LINT_PATHS)
+    assert rc == 0, \
+        'Found %d code style errors / warnings:\n' % len(errors) + \
+        '\n'.join(errors)

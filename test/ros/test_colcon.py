@@ -31,12 +31,12 @@ import subprocess
 import sys
 
 import pytest
+from repo_paths import ROOT
 from ros_fixtures import domain_id
 from ros_fixtures import ros_env
 
 pytestmark = pytest.mark.ros
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 COLCON = shutil.which('colcon', path=os.path.dirname(sys.executable)) or shutil.which('colcon')
 
 

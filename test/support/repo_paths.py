@@ -12,12 +12,14 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The source trees the ament linters check (never .venv, build or install)."""
+"""Where the repository is, and the source trees the ament linters check."""
 
 import os
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+#: The repository's root (this file is test/support/repo_paths.py).
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+#: The source trees the ament linters check (never .venv, build or install).
 LINT_PATHS = [
     os.path.join(ROOT, p)
     for p in ('mobman_control', 'mobman_sim', 'mobman_ros', 'mobman_experiment', 'test',
