@@ -160,19 +160,16 @@ class LiveConfig:
     """
     The controller's validated Config, kept in step with the node's parameters.
 
-    Construct after the node has declared any other parameter it owns: this
-    declares the SCHEMA parameters, validates the start-up values (raising
-    ConfigError naming the key) and installs the parameter callbacks.
-    ``extra_check(name, value)`` may refuse a node-only parameter by
-    returning a reason string. The control loop calls :meth:`take` once per
-    cycle: it returns a new Config when one was accepted since the last call,
-    else None.
+    This declares the law's entries of the schema (scope ``law``), validates
+    the start-up values (raising ConfigError naming the key) and installs the
+    parameter callbacks; the node's own entries are declare_node_parameters'.
+    The control loop calls :meth:`take` once per cycle: it returns a new
+    Config when one was accepted since the last call, else None.
     """
 
-    def __init__(self, node, extra_check=None):
-        """Declare, validate and watch the controller parameters of ``node``."""
+    def __init__(self, node):
+        """Declare, validate and watch the law's parameters on ``node``."""
         self._node = node
-        self._extra_check = extra_check
         self._lock = threading.Lock()
         declare_specs(node, LAW_SCHEMA)
         self._config = make_config(read_values(node))
@@ -201,10 +198,6 @@ class LiveConfig:
         for p in parameters:
             if p.name in SPECS:
                 values[p.name] = python_value(p.value)
-            elif self._extra_check is not None:
-                reason = self._extra_check(p.name, p.value)
-                if reason:
-                    return reason
         try:
             make_config(values)
         except ConfigError as exc:
