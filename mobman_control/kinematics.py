@@ -87,7 +87,7 @@ def input_matrix(q, g):
 
     tau = [tau_l, tau_r, tau_1, tau_2, tau_3]. Each wheel pushes the
     platform forward with tau / r and turns it with -/+ l tau / r (the
-    printed B_v has rank 1; see NOTES item 1). B2 = T2^T H^T B.
+    printed B_v has rank 1; see docs/theory.md P13). B2 = T2^T H^T B.
     """
     zeta2 = q[0] * math.cos(q[2]) + q[1] * math.sin(q[2])
     b = np.eye(5)

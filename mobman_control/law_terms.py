@@ -186,7 +186,7 @@ def force_terms(f, n, j2, vartheta, lam_d, p):
           -kv * vt3 - kv * j2[3] * e_lam,
           -kv * vt4 - kv * j2[4] * e_lam)
     return (lam, e_lam, lam > p.contact_threshold,
-            (n0 * lam - fx, n1 * lam - fy, n2 * lam - fz), vd)          # (27), NOTES 3
+            (n0 * lam - fx, n1 * lam - fy, n2 * lam - fz), vd)          # (27), P4
 
 
 def hybrid_signals(r, u_r, u_r_dot, l_row, l_dot, vartheta, vartheta_dot):
@@ -229,11 +229,11 @@ def robust_term(q_dot, q_dot_prev, h, u, z3, jcal, jcal_dot, u_r_dot, vartheta_d
     The bounds: Y1 = |v_dot| + (b1 |Jcal_dot| + b2 |Jcal|) |q_dot| (+ b1 |Jcal|
     |q_ddot| unless drop_measured_acceleration, |q_ddot| differenced against
     the previous step's q_dot_prev over h: a measured acceleration closes an
-    algebraic loop, NOTES 2), Y2 = |v| + b1 |Jcal| |q_dot|, Y3 = |zeta_dot| Y2,
+    algebraic loop, P8), Y2 = |v| + b1 |Jcal| |q_dot|, Y3 = |zeta_dot| Y2,
     Y4 = Y5 = 1, with (b1, b2) = b_delta of Assumption 2.4. With b_i = beta_i
     Y_i, rho_i = 1/(1+t)^2 and the leakage h_i = 1/(1+t)^2 (plus decay_floor
     and leak_floor with adaptive_projection): weight = sum_i c_hat_i b_i^2 /
-    (b_i |sigma| + rho_i), the term being -weight sigma (NOTES 2), and
+    (b_i |sigma| + rho_i), the term being -weight sigma (P8), and
     c_hat_i_dot = -h_i c_hat_i + gamma_i b_i^2 |sigma|^2 / (b_i |sigma| + rho_i).
     Return (weight, c_hat_dot, leak).
     """

@@ -41,7 +41,7 @@ robot:
   ground_friction: 1.0
 
 surface:
-  alpha: 0.05                # paper: 1.0 (untouchable, NOTES.md item 9)
+  alpha: 0.05                # paper: 1.0 (untouchable: docs/theory.md P15)
   c: 1.1625                  # tip touches at t = 0 with theta3 = 0.1
   kind: sphere
   fit_rho_min: 1.5           # the tip's radius at t = 0

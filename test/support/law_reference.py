@@ -314,7 +314,7 @@ class ForceMotionLaw:
         lmat[:4, :4] = np.eye(4)
         lmat[4, :] = -j2[:4] / j2a2                                    # (16)
         jcal = np.zeros(5)
-        jcal[4] = -1.0 / j2a2                                          # (19), NOTES 4
+        jcal[4] = -1.0 / j2a2                                          # (19), P1
         if self.l_prev is None:
             l_dot = np.zeros((5, 4))
             jcal_dot = np.zeros(5)
@@ -360,14 +360,14 @@ class ForceMotionLaw:
         by = beta * ys
         denom = by * sig_norm + rho
         weights = self.c_hat * by * by / denom                       # per i, times sigma
-        robust = weights.sum() * sigma                               # (38), NOTES 2
+        robust = weights.sum() * sigma                               # (38), P8
         c_growth = np.array(cfg.gamma) * by * by * sig_norm * sig_norm / denom
         c_hat_dot = -leak * self.c_hat + c_growth                      # (43)
 
         # Surface-error compensation tau_h (40) and omega_hat (42).
         s_phi_norm = 2.0 * max(abs(chi[0]), abs(chi[1]))              # ||S_Phi||
         j_zeta_norm = math.sqrt(float(np.sum(j_zeta * j_zeta)))       # Frobenius bound
-        e_f = n_hat * lam - force                                      # (27), NOTES 3
+        e_f = n_hat * lam - force                                      # (27), P4
         omega_hat_dot = 0.5 * sig_norm * j_zeta_norm * s_phi_norm ** 2  # (42)
         tau_h = np.zeros(5)
         if cfg.use_tau_h:
