@@ -161,11 +161,12 @@ class _WrenchMessage:
 
 class _ArrayMessage:
     def __init__(self, dims=()):
-        self._dims = [MultiArrayDimension(label=a, size=b, stride=c) for a, b, c in dims]
+        self._msg = Float64MultiArray()
+        self._msg.layout.dim = [MultiArrayDimension(label=a, size=b, stride=c)
+                                for a, b, c in dims]
 
     def pack(self, values):
-        msg = Float64MultiArray()
-        msg.layout.dim = self._dims
+        msg = self._msg                 # one message, its data replaced (rclpy copies it out)
         msg.data = values if isinstance(values, array) else array('d', values)
         return msg
 
