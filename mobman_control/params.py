@@ -181,8 +181,9 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          'leakage and boundary layer', paper=False),
 )
 
-_JOINTS = ('wheel_left_joint', 'wheel_right_joint', 'arm_joint_1', 'arm_joint_2',
-           'arm_joint_3')
+#: The default joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3].
+JOINTS = ('wheel_left_joint', 'wheel_right_joint', 'arm_joint_1', 'arm_joint_2',
+          'arm_joint_3')
 _WIRE = ('auto', 'cdr', 'messages')
 _WIRE_TEXT = ('how messages are written and read: cdr (serialised bytes with the '
               "package's codec), messages (rclpy message objects) or auto (cdr if its "
@@ -200,7 +201,7 @@ NODE_SCHEMA = (
     _node('controller', 'scenario', 'string', '',
           'scenario YAML: the robot lengths, tool mass, desired motion and dt the law uses'
           + _SCENARIO_TEXT),
-    _node('controller', 'joints', 'string[5]', _JOINTS,
+    _node('controller', 'joints', 'string[5]', JOINTS,
           'joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: '
           'commands are published in this order, joint states are matched by these names'),
     _node('controller', 'sensor_frame', 'string', 'tip_ft_sensor',
@@ -229,7 +230,7 @@ NODE_SCHEMA = (
     _node('sim', 'lockstep_timeout', 'double', 1.0,
           'lockstep: step without a command after waiting this long (wall s); 0 waits '
           'forever', 0.0, 3600.0, live=True),
-    _node('sim', 'joints', 'string[5]', _JOINTS,
+    _node('sim', 'joints', 'string[5]', JOINTS,
           'joint names in the order of the values of ~/effort_commands'),
     _node('sim', 'odom_frame', 'string', 'odom', 'frame_id of ~/odom'),
     _node('sim', 'base_frame', 'string', 'base_link',

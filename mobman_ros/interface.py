@@ -21,9 +21,11 @@ effort commands) is defined here once, for the nodes, the demo and the
 tests. No ROS import: the layouts are plain data.
 """
 
-#: Joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3].
-JOINTS = ('wheel_left_joint', 'wheel_right_joint', 'arm_joint_1', 'arm_joint_2',
-          'arm_joint_3')
+from mobman_control.params import JOINTS as _SCHEMA_JOINTS
+
+#: Joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: the
+#: default of the nodes' ``joints`` parameter.
+JOINTS = _SCHEMA_JOINTS
 
 #: Fields of one row of ~/state (the controller), one double each.
 STATE_FIELDS = (
