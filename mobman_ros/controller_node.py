@@ -34,6 +34,7 @@ parameter (``mobman_ros.wire``); ``state_batch`` > 1 sends that many
 """
 
 import math
+import sys
 
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray
@@ -449,9 +450,9 @@ class ControllerNode(Node):
 
 
 def main(args=None):
-    """Run the controller node until shutdown."""
-    run_node(ControllerNode, args)
+    """Run the controller node until shutdown; return the exit status."""
+    return run_node(ControllerNode, args, name='controller')
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

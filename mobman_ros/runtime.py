@@ -24,8 +24,12 @@ through :func:`run_node`.
 import gc
 
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.task import Future
+
+#: Exit status of a node that refused to start (a bad parameter, scenario or file).
+EXIT_BAD_CONFIGURATION = 2
 
 
 def make_executor(context=None):
@@ -52,9 +56,14 @@ def spin(executor, until=None, period=0.1):
         executor.spin_until_future_complete(never, timeout_sec=period)
 
 
-def run_node(node_class, args=None):
+def run_node(node_class, args=None, name=None):
     """
-    Init rclpy, run one node of node_class until shutdown, clean up.
+    Init rclpy, run one node of node_class until shutdown, clean up; return the exit status.
+
+    A node that cannot start (a bad parameter, scenario or file: the
+    ValueError, OSError or rclpy ParameterException its constructor raises)
+    is reported in one logged line naming the cause, without a traceback, and
+    the status is EXIT_BAD_CONFIGURATION; otherwise 0.
 
     Once the node is built, everything made so far (modules, the node, its
     world) is moved out of the garbage collector's way (``gc.freeze``): a full
@@ -64,7 +73,12 @@ def run_node(node_class, args=None):
     rclpy.init(args=args)
     node = None
     try:
-        node = node_class()
+        try:
+            node = node_class()
+        except (ValueError, OSError, ParameterException) as exc:
+            rclpy.logging.get_logger(name or node_class.__name__).fatal(
+                f'not started: {exc}')
+            return EXIT_BAD_CONFIGURATION
         executor = make_executor()
         executor.add_node(node)
         gc.collect()
@@ -76,3 +90,4 @@ def run_node(node_class, args=None):
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    return 0

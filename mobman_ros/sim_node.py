@@ -53,6 +53,7 @@ objects). ``clock_period`` thins out ``/clock`` and
 """
 
 import math
+import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -456,9 +457,9 @@ class SimNode(Node):
 
 
 def main(args=None):
-    """Run the simulator node until shutdown."""
-    run_node(SimNode, args)
+    """Run the simulator node until shutdown; return the exit status."""
+    return run_node(SimNode, args, name='sim')
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

@@ -31,10 +31,12 @@ from mobman_ros.parameters import read_values
 from mobman_sim.share import package_file
 import pytest
 from rcl_interfaces.msg import ParameterType
+from rclpy.parameter import Parameter
 from ros_fixtures import controller_and_client
 from ros_fixtures import domain_id
 from ros_fixtures import get_parameters
 from ros_fixtures import ros_context
+from ros_fixtures import ros_env
 from ros_fixtures import set_parameters
 
 pytestmark = pytest.mark.ros
@@ -174,3 +176,36 @@ def test_bool_and_node_parameters(graph):
     (res,) = set_parameters(executor, client, '/controller', {'state_timeout': 0.5})
     assert res.successful
     assert math.isclose(controller.get_parameter('state_timeout').value, 0.5)
+
+
+@pytest.mark.parametrize('node, name, value', [
+    ('sim', 'mode', 'bogus'), ('sim', 'wire_format', 'xml'),
+    ('controller', 'wire_format', 'json'),
+    ('controller', 'joints', ['a', 'a', 'b', 'c', 'd']),
+    ('sim', 'joints', ['wheel_left_joint', 'arm_joint_1']),
+])
+def test_a_bad_node_parameter_stops_the_node_naming_it(node, name, value):
+    """Strings out of their choices, a joint list of the wrong size or with repeats."""
+    from mobman_ros.sim_node import SimNode
+    cls = SimNode if node == 'sim' else ControllerNode
+    with ros_context(domain_id(7)) as context:
+        with pytest.raises(ValueError, match=name):
+            cls(context=context, parameter_overrides=[Parameter(name, value=value)])
+
+
+@pytest.mark.parametrize('module, args, key', [
+    ('mobman_ros.sim_node', ['-p', 'mode:=bogus'], 'mode'),
+    ('mobman_ros.controller_node', ['-p', 'wire_format:=xml'], 'wire_format'),
+    ('mobman_ros.controller_node', ['-p', 'state_timeout:=-1.0'], 'state_timeout'),
+])
+def test_a_node_that_cannot_start_says_why_without_a_traceback(module, args, key):
+    """As ros2 run starts it: one logged line naming the key, exit status 2."""
+    import subprocess
+    import sys
+    proc = subprocess.run([sys.executable, '-m', module, '--ros-args'] + args,
+                          env=ros_env(domain_id(8)), capture_output=True, text=True,
+                          timeout=60)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 2, out
+    assert key in out and 'not started' in out, out
+    assert 'Traceback' not in out, out

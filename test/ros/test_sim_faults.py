@@ -105,8 +105,9 @@ def test_sim_refuses_to_start_with_a_bad_faults_value():
         [sys.executable, '-m', 'mobman_ros.sim_node', '--ros-args', '-p',
          "faults:='{force_bias: [1.0, 2.0]}'"], env=ros_env(domain_id(5)),
         capture_output=True, text=True, timeout=30)
-    assert proc.returncode != 0
+    assert proc.returncode == 2
     assert 'faults.force_bias: expected 3 numbers' in proc.stderr, proc.stderr
+    assert 'Traceback' not in proc.stdout + proc.stderr, proc.stderr
     assert 'sim ready' not in proc.stdout + proc.stderr
 
 
