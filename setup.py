@@ -30,6 +30,7 @@ setup(
         ('share/' + package_name + '/config/scenarios',
             glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/config/sweeps', glob('config/sweeps/*.yaml')),
+        ('share/' + package_name + '/config/envelopes', glob('config/envelopes/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/urdf', glob('urdf/*.urdf')),
     ],

@@ -28,6 +28,7 @@ import sys
 
 from mobman_sim.share import package_file
 
+from .envelope import run_envelope
 from .inputs import InputError
 from .inputs import load_inputs
 from .inputs import usage_error
@@ -54,15 +55,37 @@ def build_parser():
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
     p.add_argument('--sweep', metavar='FILE',
                    help='run the cases of a sweep file (config/sweeps/) and write one table')
-    p.add_argument('--jobs', type=int, default=2, help='parallel processes of a sweep')
+    p.add_argument('--jobs', type=int, default=2,
+                   help='parallel processes of a sweep or an envelope')
+    p.add_argument('--envelope', metavar='FILE',
+                   help='run the seeded cases of an envelope file (config/envelopes/)')
+    p.add_argument('--samples', type=int, default=32,
+                   help='Latin-hypercube cases of an envelope (the corners come apart)')
+    p.add_argument('--seed', type=int, default=0, help="seed of the envelope's design")
+    p.add_argument('--corners', choices=('one-at-a-time', 'none'), default='one-at-a-time',
+                   help='also run the nominal and every dimension at each bound')
+    p.add_argument('--worst', type=int, default=3,
+                   help='run the K worst envelope cases again, with their time series')
     p.add_argument('--faults', metavar='YAML',
                    help='faults to inject, e.g. "{force_noise_std: 0.5}" (see faults.py)')
     return p
 
 
 def main(argv=None):
-    """Run one experiment (or a sweep); exit 2 on a bad input, naming it."""
+    """Run one experiment (or a sweep, or an envelope); exit 2 on a bad input, naming it."""
     args = build_parser().parse_args(argv)
+    if args.envelope:
+        try:
+            text = run_envelope(args.envelope, args.out, args.samples, seed=args.seed,
+                                jobs=max(1, args.jobs), scenario_path=args.scenario,
+                                controller_path=args.controller,
+                                corners=args.corners != 'none', worst=args.worst,
+                                duration=args.duration, figures=not args.no_figures,
+                                progress=not args.no_progress)
+        except (InputError, OSError) as exc:
+            return usage_error('mobman-experiment', exc)
+        print(text)
+        return 0
     if args.sweep:
         try:
             text = run_sweep(args.sweep, args.out, args.scenario, args.controller,
