@@ -398,7 +398,7 @@ def corner_cases(env, dedupe=True):
                 label = f'{d.name} at its {"lower" if i == 0 else "upper"} bound {v!r}'
             else:
                 label = f'{d.name} = {v!r}'
-            out.append({'id': '', 'kind': 'corner', 'label': label,
+            out.append({'id': '', 'kind': 'corner', 'label': label, 'moved': d.name,
                         'values': dict(base, **{d.name: float(v)}), 'seed': 0})
     if dedupe:
         seen, kept = set(), []
@@ -779,8 +779,8 @@ def _rerun_worst(env, results, out, k, jobs):
     """Run the k worst cases again, recording their time series; return [(id, identical)]."""
     ids = worst_cases(results, k)
     by_id = {r['id']: r for r in results}
-    cases = [{key: by_id[i][key] for key in ('id', 'kind', 'label', 'values', 'seed')}
-             for i in ids]
+    cases = [{key: by_id[i][key] for key in ('id', 'kind', 'label', 'moved', 'values', 'seed')
+              if key in by_id[i]} for i in ids]
     folders = [os.path.join(out, 'worst', i) for i in ids]
     again = run_cases(env, cases, jobs=jobs, progress=False, folders=folders)
     checked = []

@@ -20,6 +20,8 @@ dimensions (the lower triangle; the diagonal names the dimension and counts
 the cases that passed in each third of its range). Passed green, failed red,
 diverged a black cross, tipped an orange triangle, a run that raised a
 purple square, infeasible grey; the nominal and the corners have a black edge.
+A panel shows the Latin-hypercube cases, the nominal and the corners that
+move one of its two dimensions (the others would all sit on the nominal).
 ``worst_cases.png``: the position and true force errors of the worst cases'
 recorded time series over time.
 """
@@ -57,7 +59,14 @@ def _limits(dim):
     return lo - pad, hi + pad
 
 
+def _shown(results, *dims):
+    """Return the LHS cases, the nominal and the corners that move one of dims."""
+    names = {d.name for d in dims}
+    return [r for r in results if r['kind'] != 'corner' or r.get('moved') in names]
+
+
 def _scatter(ax, results, dx, dy):
+    results = _shown(results, dx, dy)
     x, y = _values(results, dx), _values(results, dy)
     for cls, style in STYLE.items():
         for edge, kinds in (('none', ('lhs',)), ('black', ('nominal', 'corner'))):
@@ -73,6 +82,7 @@ def _scatter(ax, results, dx, dy):
 
 
 def _diagonal(ax, results, dim):
+    results = _shown(results, dim)
     x = _values(results, dim)
     lo, hi = _limits(dim)
     edges = np.linspace(lo, hi, 4)
@@ -127,7 +137,7 @@ def worst_series(folders, labels, path):
             continue
         a = read_csv(csv_path)
         t = np.asarray(a['t'], dtype=float)
-        ax1.semilogy(t, np.hypot(a['e_x'], a['e_y']) + 1e-12, label=label, lw=0.8)
+        ax1.semilogy(t, np.maximum(np.hypot(a['e_x'], a['e_y']), 1e-5), label=label, lw=0.8)
         ft = np.asarray(a['force_true'], dtype=float)
         ax2.plot(t, ft - np.asarray(a['force_d'], dtype=float), label=label, lw=0.8)
     ax1.axhline(0.02, color='grey', ls='--', lw=0.8)
