@@ -221,3 +221,14 @@ def test_a_small_envelope_writes_its_outputs(tmp_path, capsys):
     assert 'scenario.surface.c' in rows[0] and rows[0]['class'] == doc['results'][0]['class']
     for name in ('envelope_map.png', 'worst_cases.png', 'envelope.md'):
         assert (out / name).stat().st_size > 0
+
+
+def test_a_disabled_dimension_is_neither_sampled_nor_applied(tmp_path):
+    path = _write(tmp_path, {'dimensions': _dims(radius={
+        'range': [1.5, 2.5], 'nominal': 2.0, 'maps_to': 'desired.radius', 'enabled': False})})
+    env = load_envelope(path)
+    assert [d.name for d in env.enabled] == ['alpha']
+    case = lhs_cases(env, 3, seed=1)[1]
+    assert set(case['values']) == {'alpha'}
+    assert 'desired.radius' not in case_overrides(env, case)['scenario']
+    assert len(corner_cases(env)) == 3                       # the nominal and alpha's bounds
