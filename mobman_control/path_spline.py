@@ -31,8 +31,11 @@ import math
 import numpy as np
 
 GAUSS_NODES, GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(8)
-SUBINTERVALS = 16       # quadrature cells per spline segment
-GRID_PER_SEGMENT = 64   # speed-profile knots per spline segment
+SUBINTERVALS = 16       # quadrature cells per spline segment, before refinement
+QUAD_TOL = 1e-14        # arc-length error per cell, relative to the whole chord length
+GRID_PER_SEGMENT = 64   # speed-profile cells per spline segment, before refinement
+MAX_TURN = 0.02         # rad: the most the tangent turns over one speed-profile cell
+REFINEMENTS = 20        # halvings of the cells at most
 
 
 def cross(a, b):
@@ -72,15 +75,36 @@ class Spline:
         p = np.asarray(points, dtype=float)
         self.knots = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
         self.coef = [natural_cubic(self.knots, p[:, 0]), natural_cubic(self.knots, p[:, 1])]
-        cells = np.linspace(0.0, 1.0, SUBINTERVALS + 1)[:-1]
-        k = self.knots
-        self.cell_u = np.concatenate([k[i] + cells * (k[i + 1] - k[i])
-                                      for i in range(len(k) - 1)] + [k[-1:]])
-        self.cell_seg = np.minimum(np.arange(len(self.cell_u)) // SUBINTERVALS, len(k) - 2)
-        lengths = [self._quad(j, self.cell_u[j + 1]) for j in range(len(self.cell_u) - 1)]
+        self.cell_u, self.cell_seg, lengths = self._cells()
         self.cell_s = np.concatenate([[0.0], np.cumsum(lengths)])
         self.cell_g = [self.speed_u(u) for u in self.cell_u]
         self.length = float(self.cell_s[-1])
+
+    def _cells(self):
+        """
+        Return the quadrature cells: start u, segment, length; the last u closes the list.
+
+        Each segment starts with SUBINTERVALS cells; a cell whose Gauss rule
+        differs from the sum over its halves by more than QUAD_TOL (relative to
+        the chord) is halved, so the arc length is right where |p_u| varies fast.
+        """
+        starts, segs, lengths = [], [], []
+        scale = QUAD_TOL * max(self.knots[-1], 1e-300)
+        for k in range(len(self.knots) - 1):
+            edges = np.linspace(self.knots[k], self.knots[k + 1], SUBINTERVALS + 1)
+            todo = list(zip(edges[1:][::-1], edges[:-1][::-1]))
+            while todo:
+                b, a = todo.pop()
+                m = 0.5 * (a + b)
+                whole, left, right = (self._gauss(k, a, b), self._gauss(k, a, m),
+                                      self._gauss(k, m, b))
+                if abs(whole - left - right) > scale and b - a > 1e-9 * self.knots[-1]:
+                    todo += [(b, m), (m, a)]
+                    continue
+                starts.append(a)
+                segs.append(k)
+                lengths.append(left + right)
+        return np.array(starts + [self.knots[-1]]), segs + [len(self.knots) - 2], lengths
 
     def segment(self, u):
         """Return the index of the segment holding u."""
@@ -102,13 +126,17 @@ class Spline:
         """Return |p_u|, ds/du."""
         return math.hypot(*self.derivatives(u)[1])
 
-    def _quad(self, j, u):
-        """Return the arc length from the start of cell j to u (in its segment), Gauss-Legendre."""
-        k, a = self.cell_seg[j], self.cell_u[j]
-        half = 0.5 * (u - a)
+    def _gauss(self, k, a, b):
+        """Return the arc length from u = a to u = b within segment k: Gauss-Legendre."""
+        half = 0.5 * (b - a)
         d = (a + half) + half * GAUSS_NODES - self.knots[k]
-        dxy = [c[k, 1] + d * (2.0 * c[k, 2] + 3.0 * d * c[k, 3]) for c in self.coef]
+        c = (self.coef[0][k], self.coef[1][k])
+        dxy = [ck[1] + d * (2.0 * ck[2] + 3.0 * d * ck[3]) for ck in c]
         return float(half * (np.hypot(*dxy) @ GAUSS_WEIGHTS))
+
+    def _quad(self, j, u):
+        """Return the arc length from the start of cell j to u (in the cell)."""
+        return self._gauss(self.cell_seg[j], self.cell_u[j], u)
 
     def arc(self, u):
         """Return s(u), the arc length from the first point."""
@@ -156,20 +184,51 @@ def heading_of(tangent):
     return math.atan2(-tangent[0], tangent[1])
 
 
-def speed_limits(spline, speed, lateral_accel):
+def planning_grid(spline, max_turn=MAX_TURN):
     """
-    Return the grid s_i and v_max(s_i) = min(speed, sqrt(a_lat / |kappa|)).
+    Return the u grid of the speed profile: GRID_PER_SEGMENT cells per segment, refined.
 
-    The grid is uniform in u within each segment, GRID_PER_SEGMENT cells per
-    segment, so the spline's knots are the grid points 0, GRID_PER_SEGMENT, ...
+    A cell whose tangent turns by more than ``max_turn`` is halved until none
+    does, so a sharp bend (a narrow peak of |kappa|) is resolved. The spline's
+    knots stay grid points.
     """
     k = spline.knots
     cells = np.linspace(0.0, 1.0, GRID_PER_SEGMENT + 1)[:-1]
     u = np.concatenate([k[i] + cells * (k[i + 1] - k[i]) for i in range(len(k) - 1)] + [k[-1:]])
+    for _ in range(REFINEMENTS):
+        angle = np.unwrap([math.atan2(*tangent_u(spline, x)[::-1]) for x in u])
+        wide = np.abs(np.diff(angle)) > max_turn
+        if not wide.any():
+            break
+        u = np.sort(np.concatenate([u, 0.5 * (u[:-1] + u[1:])[wide]]))
+    return u
+
+
+def tangent_u(spline, u):
+    """Return p_u at u."""
+    return spline.derivatives(u)[1]
+
+
+def curvature_u(spline, u):
+    """Return kappa = (p_u x p_uu) / |p_u|^3 at u."""
+    _, d1, d2, _ = spline.derivatives(u)
+    return cross(d1, d2) / math.hypot(*d1) ** 3
+
+
+def speed_limits(spline, u, speed, lateral_accel, yaw_rate):
+    """
+    Return s_i and v_max(s_i) on the grid u: speed, sqrt(a_lat / |kappa|), omega_max / |kappa|.
+
+    |kappa| is the largest of the cell's two ends and its middle on either side.
+    """
     s = np.array([spline.arc(x) for x in u])
-    kappa = np.array([abs(spline.geometry(x)[2]) for x in s])
+    ends = np.abs([curvature_u(spline, x) for x in u])
+    mids = np.abs([curvature_u(spline, x) for x in 0.5 * (u[:-1] + u[1:])])
+    kappa = ends.copy()
+    kappa[:-1] = np.maximum(kappa[:-1], mids)
+    kappa[1:] = np.maximum(kappa[1:], mids)
     with np.errstate(divide='ignore'):
-        v = np.minimum(speed, np.sqrt(lateral_accel / kappa))
+        v = np.minimum(speed, np.minimum(np.sqrt(lateral_accel / kappa), yaw_rate / kappa))
     return s, v
 
 

@@ -45,7 +45,8 @@ naming the key.
 ``kind: waypoints``
     points (a list of at least two [x, y] pairs, no two consecutive alike),
     speed (m/s, > 0), accel (m/s^2, > 0), lateral_accel (m/s^2, > 0,
-    optional, default accel). A C2 spline from rest to rest, then at rest.
+    optional, default accel), yaw_rate (rad/s, > 0, optional, default none: the
+    bound on |omega|). A C2 spline from rest to rest, then at rest.
 """
 
 import abc
@@ -55,10 +56,11 @@ import numbers
 
 import numpy as np
 
-from .path_spline import GRID_PER_SEGMENT
 from .path_spline import heading_of
+from .path_spline import planning_grid
 from .path_spline import speed_limits
 from .path_spline import Spline
+from .path_spline import tangent_u
 from .path_spline import TimeLaw
 from .path_spline import two_passes
 
@@ -66,6 +68,7 @@ from .path_spline import two_passes
 Bounds = namedtuple('Bounds', 'speed yaw_rate lateral_accel accel min_ud1')
 
 BOUND_SAMPLES = 2001
+PLAN_MARGIN = 0.99
 
 
 class PathError(ValueError):
@@ -125,12 +128,15 @@ class Path(abc.ABC):
         (_, zd2, zd3), (w, _), w_dot = self.chained(t)
         return w_dot, self.acceleration(t)[0] - zd3 * w * w - zd2 * w_dot
 
+    def sample_times(self, samples):
+        """Return the times bounds() samples: ``samples`` of them, uniform over span()."""
+        return [self.span() * i / (samples - 1) for i in range(samples)]
+
     def bounds(self, samples=BOUND_SAMPLES):
-        """Return Bounds sampled at ``samples`` times over span()."""
+        """Return Bounds sampled at sample_times(samples)."""
         speed = yaw = lateral = accel = 0.0
         low = math.inf
-        for i in range(samples):
-            t = self.span() * i / (samples - 1)
+        for t in self.sample_times(samples):
             v, w = self.velocity(t)
             speed, yaw = max(speed, abs(v)), max(yaw, abs(w))
             lateral, low = max(lateral, abs(v * w)), min(low, abs(w))
@@ -360,36 +366,54 @@ class Line(Path):
 class Waypoints(Path):
     """A C2 spline through the points, by arc length, timed from rest to rest."""
 
-    def __init__(self, points, speed, accel, lateral_accel=None):
+    def __init__(self, points, speed, accel, lateral_accel=None, yaw_rate=None):
         """Check the points and the limits, fit the spline and plan the speed."""
         self.points = _check_points(points)
         self.speed = _check('speed', speed, positive=True)
         self.accel = _check('accel', accel, positive=True)
         self.lateral_accel = self.accel if lateral_accel is None else \
             _check('lateral_accel', lateral_accel, positive=True)
+        self.yaw_rate = math.inf if yaw_rate is None else \
+            _check('yaw_rate', yaw_rate, positive=True)
         self.spline = Spline(self.points)
         self._last = (None, None)                 # the frame of the last t asked
-        grid = np.linspace(0.0, self.spline.length, 64 * len(self.points))
-        self._heading = (grid, np.unwrap([heading_of(self.spline.geometry(s)[1])
-                                          for s in grid]))
-        self.law = self._plan()
+        grid = planning_grid(self.spline)
+        self._check_regular(grid)
+        self._knots = np.searchsorted(grid, self.spline.knots)
+        self._heading = (np.array([self.spline.arc(u) for u in grid]),
+                         np.unwrap([heading_of(tangent_u(self.spline, u)) for u in grid]))
+        self.law = self._plan(grid)
         self.duration = self.law.duration
 
-    def _plan(self, tries=6):
+    def _check_regular(self, grid):
+        """Refuse a spline that stops (p_u = 0: a cusp, where the path turns back on itself)."""
+        speeds = [math.hypot(*tangent_u(self.spline, u)) for u in grid]
+        if min(speeds) <= 1e-6 * max(speeds):
+            raise PathError('points: the spline through them turns back on itself (a cusp); '
+                            'move the points apart')
+
+    def _plan(self, grid, tries=8):
         """Plan the speed, lowering the limits until the sampled motion keeps them."""
-        s, v_lim = speed_limits(self.spline, self.speed, self.lateral_accel)
+        s, v_lim = speed_limits(self.spline, grid, self.speed, self.lateral_accel,
+                                self.yaw_rate)
         scale = 1.0
         for _ in range(tries):
             self.law = TimeLaw(s, two_passes(s, v_lim * math.sqrt(scale), self.accel * scale))
             self.duration = self.law.duration
-            b = self.bounds(4 * len(s) + 1)
+            b = self.bounds()
             excess = max(b.accel / self.accel, b.lateral_accel / self.lateral_accel,
-                         b.speed / self.speed)
-            if excess <= 1.0:
+                         b.speed / self.speed, b.yaw_rate / self.yaw_rate)
+            if excess <= PLAN_MARGIN:                 # peaks between samples: 1 % margin
                 return self.law
-            scale *= 0.97 / excess
+            scale *= 0.97 * PLAN_MARGIN / excess
         raise PathError(f'points: no speed profile within the limits found '
                         f'(excess {excess:.3g})')
+
+    def sample_times(self, samples):
+        """Return uniform times and four per cell of the time law, sorted."""
+        t = np.asarray(self.law.t)
+        cells = [t[:-1] + f * np.diff(t) for f in (0.25, 0.5, 0.75)]
+        return np.unique(np.concatenate([super().sample_times(samples), t, *cells])).tolist()
 
     def _frame(self, t):
         """Return the state (s, v, a) of the time law and the geometry (p, T, kappa, kappa_s)."""
@@ -417,7 +441,7 @@ class Waypoints(Path):
 
     def knot_times(self):
         """Return the times at which the path passes the points (the spline's knots)."""
-        return [float(t) for t in self.law.t[::GRID_PER_SEGMENT]]
+        return [self.law.t[i] for i in self._knots]
 
 
 def _check_points(points):
@@ -446,8 +470,9 @@ KINDS = {
     'line': (lambda m: Line((m['start_x'], m['start_y']), m['heading'], m['speed'],
                             m['length'], m['accel']),
              ('start_x', 'start_y', 'heading', 'speed', 'length', 'accel'), {}),
-    'waypoints': (lambda m: Waypoints(m['points'], m['speed'], m['accel'], m['lateral_accel']),
-                  ('points', 'speed', 'accel'), {'lateral_accel': None}),
+    'waypoints': (lambda m: Waypoints(m['points'], m['speed'], m['accel'], m['lateral_accel'],
+                                      m['yaw_rate']),
+                  ('points', 'speed', 'accel'), {'lateral_accel': None, 'yaw_rate': None}),
 }
 
 

@@ -55,6 +55,8 @@ TOL_RATE = 2e-5   # accelerations: see the module docstring
 WAYPOINTS = Waypoints([(0.0, 0.0), (2.0, 1.0), (4.0, 0.0), (5.0, 3.0), (2.0, 4.0)], 1.0, 0.5)
 LOOP = Waypoints([(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0), (0.0, 0.5), (1.0, 0.2)],
                  0.8, 0.6, lateral_accel=0.4)
+HAIRPIN = Waypoints([(0.0, 0.0), (1.0, 0.0), (0.0, 0.05)], 1.0, 0.5, yaw_rate=1.0)
+STRAIGHT = Waypoints([(0.0, 0.0), (1.0, 2.0)], 1.5, 1.0)
 PATHS = {
     'circle': Circle(0.0, 0.0, 2.0, 1.0),
     'circle_off_centre': Circle(1.5, -0.7, 1.2, 0.8),
@@ -67,6 +69,8 @@ PATHS = {
     'line_short': Line((0.0, 0.0), -2.0, 2.0, 0.3, 1.0),
     'waypoints': WAYPOINTS,
     'loop': LOOP,
+    'hairpin': HAIRPIN,
+    'straight': STRAIGHT,
 }
 
 
@@ -260,7 +264,8 @@ def test_line_reaches_its_speed_when_long_enough():
         math.sqrt(2 * 1.0 * 0.3 / math.pi), rel=1e-6)
 
 
-@pytest.mark.parametrize('path', [WAYPOINTS, LOOP], ids=['waypoints', 'loop'])
+@pytest.mark.parametrize('path', [WAYPOINTS, LOOP, HAIRPIN, STRAIGHT],
+                         ids=['waypoints', 'loop', 'hairpin', 'straight'])
 def test_waypoints_are_passed_through(path):
     """
     At its knot times the path is at the points to 1e-9 m.
@@ -274,11 +279,12 @@ def test_waypoints_are_passed_through(path):
         assert math.hypot(x - p[0], y - p[1]) < 1e-9
 
 
-@pytest.mark.parametrize('path', [WAYPOINTS, LOOP], ids=['waypoints', 'loop'])
+@pytest.mark.parametrize('path', [WAYPOINTS, LOOP, HAIRPIN, STRAIGHT],
+                         ids=['waypoints', 'loop', 'hairpin', 'straight'])
 def test_waypoints_keep_their_limits_and_end_at_rest(path):
     """Speed, forward and lateral acceleration within the limits; at rest at the last point."""
-    b = path.bounds(20001)
-    assert b.speed <= path.speed * 1.001
+    b = path.bounds(20001)        # the planner keeps 1 % below its limits at its own samples
+    assert b.speed <= path.speed * 1.001 and b.yaw_rate <= path.yaw_rate * 1.001
     assert b.accel <= path.accel * 1.001 and b.lateral_accel <= path.lateral_accel * 1.001
     assert b.min_ud1 == 0.0                                   # at rest at both ends
     for t in (path.duration, path.duration + 5.0):
@@ -286,6 +292,14 @@ def test_waypoints_keep_their_limits_and_end_at_rest(path):
         assert math.hypot(x - path.points[-1][0], y - path.points[-1][1]) < 1e-9
         assert path.velocity(t) == (0.0, 0.0) and path.acceleration(t) == (0.0, 0.0)
     assert path.velocity(-1.0) == (0.0, 0.0)
+
+
+def test_a_hairpin_turns_slowly_and_a_cusp_is_refused():
+    """The yaw-rate bound slows the hairpin's bend; turning back exactly is a cusp."""
+    assert Waypoints([(0.0, 0.0), (1.0, 0.0), (0.0, 0.05)], 1.0, 0.5).bounds().yaw_rate > 10.0
+    assert HAIRPIN.bounds().yaw_rate <= 1.0
+    with pytest.raises(PathError, match='^points: .*cusp'):
+        Waypoints([(0.0, 0.0), (1.0, 0.0), (0.0, 0.0)], 1.0, 0.5)
 
 
 def test_waypoint_heading_is_continuous_over_a_full_turn():
@@ -340,11 +354,12 @@ def test_path_from_dict_circle_is_the_constructors():
     assert a.chained(1.7) == b.chained(1.7)
 
 
-def test_path_from_dict_takes_the_optional_lateral_accel():
-    """lateral_accel is optional for waypoints and defaults to accel."""
-    assert path_from_dict(GOOD['waypoints']).lateral_accel == 0.5
-    path = path_from_dict({**GOOD['waypoints'], 'lateral_accel': 0.2})
-    assert path.lateral_accel == 0.2
+def test_path_from_dict_takes_the_optional_keys():
+    """lateral_accel and yaw_rate are optional for waypoints: accel and no bound by default."""
+    path = path_from_dict(GOOD['waypoints'])
+    assert path.lateral_accel == 0.5 and path.yaw_rate == math.inf
+    path = path_from_dict({**GOOD['waypoints'], 'lateral_accel': 0.2, 'yaw_rate': 0.5})
+    assert path.lateral_accel == 0.2 and path.yaw_rate == 0.5
 
 
 def changed(kind, **change):
@@ -387,6 +402,8 @@ BAD = [
     ('waypoint speed < 0', changed('waypoints', speed=-1.0), 'speed'),
     ('waypoint accel 0', changed('waypoints', accel=0.0), 'accel'),
     ('lateral accel < 0', changed('waypoints', lateral_accel=-1.0), 'lateral_accel'),
+    ('yaw rate 0', changed('waypoints', yaw_rate=0.0), 'yaw_rate'),
+    ('a cusp', changed('waypoints', points=[[0, 0], [1, 0], [0, 0]]), 'points'),
 ]
 
 
