@@ -86,8 +86,38 @@ controller:
     contact_loss_mode: true
     # project W_hat, omega_hat and c_hat to their bounds, floor the leakage and boundary layer
     adaptive_projection: true
-    # scenario YAML: the robot lengths, tool mass, desired motion and dt the law uses; '' is the package's config/scenarios/paper.yaml
-    scenario: ''
+    # r: wheel radius (m)
+    robot.wheel_radius: 0.5
+    # l: half the distance between the wheels (m)
+    robot.half_axle: 0.5
+    # d: axle centre to the theta1 axis, forward (m)
+    robot.arm_offset: 0.5
+    # half length of link 1 (the column is 2 l1) (m)
+    robot.l1: 0.5
+    # half length of link 2 (m)
+    robot.l2: 0.15
+    # height of the theta1 joint above the ground (m)
+    robot.arm_base_height: 0.55
+    # force sensor origin to the tip point along the stroke (m)
+    robot.tool_length: 0.1
+    # mass of the tool beyond the force sensor (kg): its weight is taken out of the reading
+    robot.tool_mass: 0.05
+    # centre of the desired circle, x (m, odom frame)
+    desired.center_x: 0.0
+    # centre of the desired circle, y (m, odom frame)
+    desired.center_y: 0.0
+    # radius of the desired circle of the axle centre (m)
+    desired.radius: 2.0
+    # angular rate of the desired circle (rad/s); not 0
+    desired.rate: 1.0
+    # desired theta1 of the arm (rad)
+    desired.theta1: 1.5707963267948966
+    # desired theta2 of the arm (rad)
+    desired.theta2: 1.5707963267948966
+    # lambda_d: desired contact force (N)
+    desired.force: 10.0
+    # the control period dt (s) the law assumes for its first step; later steps use the measured time between states (at most 10 dt)
+    control_period: 0.001
     # joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: commands are published in this order, joint states are matched by these names
     joints: ['wheel_left_joint', 'wheel_right_joint', 'arm_joint_1', 'arm_joint_2', 'arm_joint_3']
     # frame_id a wrench must carry; any other frame is refused

@@ -19,7 +19,10 @@ ros2 launch mobman mobman.launch.py [mode:=realtime] [scenario:=FILE]
     [controller_params:=FILE] [sim_params:=FILE]
 
 The controller runs on sim time (the simulator publishes /clock) and reads
-the simulator's topics through remappings.
+the simulator's topics through remappings. The scenario builds the
+simulated world; the controller knows its robot and task from its own
+parameters (robot.*, desired.*, control_period in controller_params), which
+must describe the same robot: the shipped files both describe the paper's.
 """
 
 import os
@@ -41,7 +44,7 @@ def generate_launch_description():
     return LaunchDescription([
         DeclareLaunchArgument(
             'scenario', default_value=os.path.join(share, 'config', 'scenarios', 'paper.yaml'),
-            description='scenario YAML (robot, surface, desired motion, dt)'),
+            description='scenario YAML of the simulator (robot, surface, initial state, dt)'),
         DeclareLaunchArgument(
             'mode', default_value='lockstep',
             description='lockstep (one step per command) or realtime (wall-clock timer)'),
@@ -56,7 +59,7 @@ def generate_launch_description():
             parameters=[sim_params, {'scenario': scenario, 'mode': mode}]),
         Node(
             package='mobman', executable='controller', name='controller', output='screen',
-            parameters=[controller_params, {'scenario': scenario, 'use_sim_time': True}],
+            parameters=[controller_params, {'use_sim_time': True}],
             remappings=[
                 ('joint_states', '/sim/joint_states'),
                 ('odom', '/sim/odom'),

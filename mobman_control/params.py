@@ -197,10 +197,47 @@ def _node(scope, name, type_, default, description, lo=-math.inf, hi=math.inf, l
                 choices=choices)
 
 
+#: What the controller knows of its robot and its task, read-only controller parameters
+#: with the keys of a scenario file (mobman_control.law_setup.controller_values).
+_HALF_PI = 0.5 * math.pi
+TASK_SCHEMA = (
+    _node('controller', 'robot.wheel_radius', 'double', 0.5, 'r: wheel radius (m)', 1e-6,
+          100.0),
+    _node('controller', 'robot.half_axle', 'double', 0.5,
+          'l: half the distance between the wheels (m)', 1e-6, 100.0),
+    _node('controller', 'robot.arm_offset', 'double', 0.5,
+          'd: axle centre to the theta1 axis, forward (m)', 0.0, 100.0),
+    _node('controller', 'robot.l1', 'double', 0.5,
+          'half length of link 1 (the column is 2 l1) (m)', 1e-6, 100.0),
+    _node('controller', 'robot.l2', 'double', 0.15, 'half length of link 2 (m)', 1e-6,
+          100.0),
+    _node('controller', 'robot.arm_base_height', 'double', 0.55,
+          'height of the theta1 joint above the ground (m)', 1e-6, 100.0),
+    _node('controller', 'robot.tool_length', 'double', 0.1,
+          'force sensor origin to the tip point along the stroke (m)', 1e-6, 100.0),
+    _node('controller', 'robot.tool_mass', 'double', 0.05,
+          'mass of the tool beyond the force sensor (kg): its weight is taken out of the '
+          'reading', 0.0, 100.0),
+    _node('controller', 'desired.center_x', 'double', 0.0,
+          'centre of the desired circle, x (m, odom frame)', -1e4, 1e4),
+    _node('controller', 'desired.center_y', 'double', 0.0,
+          'centre of the desired circle, y (m, odom frame)', -1e4, 1e4),
+    _node('controller', 'desired.radius', 'double', 2.0,
+          'radius of the desired circle of the axle centre (m)', 1e-6, 1e4),
+    _node('controller', 'desired.rate', 'double', 1.0,
+          'angular rate of the desired circle (rad/s); not 0', -100.0, 100.0),
+    _node('controller', 'desired.theta1', 'double', _HALF_PI,
+          'desired theta1 of the arm (rad)', -10.0, 10.0),
+    _node('controller', 'desired.theta2', 'double', _HALF_PI,
+          'desired theta2 of the arm (rad)', -10.0, 10.0),
+    _node('controller', 'desired.force', 'double', 10.0,
+          'lambda_d: desired contact force (N)', 0.0, 1e3),
+    _node('controller', 'control_period', 'double', 0.001,
+          'the control period dt (s) the law assumes for its first step; later steps '
+          'use the measured time between states (at most 10 dt)', 1e-5, 0.1),
+)
+
 NODE_SCHEMA = (
-    _node('controller', 'scenario', 'string', '',
-          'scenario YAML: the robot lengths, tool mass, desired motion and dt the law uses'
-          + _SCENARIO_TEXT),
     _node('controller', 'joints', 'string[5]', JOINTS,
           'joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: '
           'commands are published in this order, joint states are matched by these names'),
@@ -253,6 +290,7 @@ NODE_SCHEMA = (
 )
 
 LAW_SCHEMA = SCHEMA
+NODE_SCHEMA = TASK_SCHEMA + NODE_SCHEMA
 SCHEMA = LAW_SCHEMA + NODE_SCHEMA
 
 #: The law's entries by name (the fields of a Config).
@@ -433,7 +471,19 @@ def read_parameter_file(path, node_name):
     params = section['ros__parameters']
     if not isinstance(params, dict):
         raise ConfigError(f'{path}: {node_name}.ros__parameters must be a mapping')
-    return params
+    return _flatten(params)
+
+
+def _flatten(mapping, prefix=''):
+    """Return nested mappings as one with dotted keys, as rcl reads a parameter file."""
+    out = {}
+    for key, value in mapping.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            out.update(_flatten(value, name + '.'))
+        else:
+            out[name] = value
+    return out
 
 
 def check_node_values(node_name, values):

@@ -266,6 +266,7 @@ def dds_loop(scenario_path, controller_yaml, steps, warmup, timeout):
     except ImportError as exc:
         return None, f'ROS 2 is not importable ({exc})'
     from .demo import TopicRecorder
+    from .demo import write_controller_task
     obs = CycleObserver()
     recorder = TopicRecorder()          # the demo's recorder: the sim waits for it
 
@@ -274,9 +275,11 @@ def dds_loop(scenario_path, controller_yaml, steps, warmup, timeout):
         return obs.attach(node)         # the controller publishes the commands
 
     logs = {name: tempfile.TemporaryFile('w+') for name in ('controller', 'sim')}
+    task_dir = tempfile.TemporaryDirectory()
+    task = write_controller_task(scenario_path, os.path.join(task_dir.name, 'task.yaml'))
     try:
         graph.run_lockstep(scenario_path, controller_yaml, subscribe,
-                           lambda: len(obs.order) >= warmup + steps,
+                           lambda: len(obs.order) >= warmup + steps, task_params=task,
                            domain_id=graph.private_domain(), logs=logs, timeout=timeout,
                            env={'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'},
                            node_name='bench_observer')
@@ -286,6 +289,7 @@ def dds_loop(scenario_path, controller_yaml, steps, warmup, timeout):
     except RuntimeError as exc:
         return None, str(exc)
     finally:
+        task_dir.cleanup()
         for name, f in logs.items():
             f.seek(0)
             tail = f.read().strip().splitlines()[-3:]

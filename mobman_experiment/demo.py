@@ -34,9 +34,12 @@ the rows and turns them into the runner's records.
 import argparse
 import os
 import sys
+import tempfile
 import time
 
+from mobman_control.law_setup import controller_values
 from mobman_control.law_setup import law_setup
+from mobman_sim.scenario import load_scenario
 from mobman_sim.share import package_file
 
 from .inputs import InputError
@@ -210,6 +213,21 @@ def fill_recorder(rows, reference, dt, contact_threshold):
     return rec
 
 
+def write_controller_task(scenario_path, path):
+    """
+    Write the controller's robot.*, desired.* and control_period of a scenario; return path.
+
+    One robot description for both sides: the simulator builds its world
+    from the scenario, the controller node takes these numbers as its
+    parameters (the floats round-trip exactly through YAML).
+    """
+    import yaml
+    values = controller_values(load_scenario(scenario_path))
+    with open(path, 'w', encoding='utf-8') as f:
+        yaml.safe_dump({'controller': {'ros__parameters': values}}, f)
+    return path
+
+
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
                  progress=False, log_dir=None, sim_params=None, dt=None, recorder=None):
     """
@@ -259,13 +277,16 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
         return recorder.waiting_for_truth(until[0])
 
     logs = {}
+    task_dir = tempfile.TemporaryDirectory()
     try:
         if log_dir:
             for name in ('controller', 'sim'):
                 logs[name] = open(os.path.join(log_dir, f'{name}.log'), 'w')
+        task = write_controller_task(scenario_path, os.path.join(task_dir.name, 'task.yaml'))
         try:
             run = run_lockstep(scenario_path, controller_yaml, subscribe,
-                               lambda: recorded() >= steps, domain_id=domain_id,
+                               lambda: recorded() >= steps, task_params=task,
+                               domain_id=domain_id,
                                sim_params=sim_params, logs=logs, timeout=timeout,
                                on_period=show_progress if progress else None,
                                settle=truth_on_its_way, node_name='demo_recorder')
@@ -274,6 +295,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     finally:
         for f in logs.values():
             f.close()
+        task_dir.cleanup()
     if progress:
         sys.stderr.write('\n')
     info = {'steps_requested': steps, 'wall_seconds': run['wall_seconds'],

@@ -42,13 +42,11 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
 from mobman_control.law import ForceMotionLaw
-from mobman_control.law_setup import law_setup
+from mobman_control.law_setup import law_from_values
 from mobman_control.measurement import from_sensors
 from mobman_control.measurement import MeasurementError
 from mobman_control.measurement import sensor_reading_at_rest
 from mobman_control.params import ConfigError
-from mobman_sim.scenario import load_scenario
-from mobman_sim.share import package_file
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -84,9 +82,8 @@ class ControllerNode(Node):
             self._live = LiveConfig(self)
         except ConfigError as exc:
             raise ValueError(str(exc)) from None
-        path = values['scenario'] or package_file('config', 'scenarios', 'paper.yaml')
-        scenario = load_scenario(path)
-        self.geometry, self.reference, self.dt = law_setup(scenario)
+        # The robot and the task: the node's own read-only parameters, no scenario file.
+        self.geometry, self.reference, self.dt = law_from_values(values)
         self.tool_mass = self.geometry.tool_mass
         self.law = ForceMotionLaw(self._live.config, self.geometry, self.reference, self.dt)
         self.joints = values['joints']
@@ -147,9 +144,11 @@ class ControllerNode(Node):
         self._start_ns = self.get_clock().now().nanoseconds
         self._watch_ns = self._start_ns    # the watchdog counts state_timeout from here
         self.create_timer(0.02, self._watchdog)
+        ref = self.reference
         self.get_logger().info(
-            f'controller ready: scenario {path}, dt {self.dt} s, config variant '
-            f'{self._live.config.variant}, wire format {self.wire.format}')
+            f'controller ready: circle R {ref.radius} m at {ref.rate} rad/s, lambda_d '
+            f'{ref.force} N, dt {self.dt} s, config variant {self._live.config.variant}, '
+            f'wire format {self.wire.format}')
 
     # -- parameters ----------------------------------------------------------
     def _on_node_parameters(self, parameters):

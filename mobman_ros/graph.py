@@ -53,11 +53,19 @@ START_TIMEOUT = 30.0
 PERIOD = 0.01
 
 
-def controller_command(scenario, controller_yaml, sim='/sim', state_batch=BATCH):
-    """Return the argv of the controller process, wired to the simulator ``sim``."""
+def controller_command(controller_yaml, task_params=None, sim='/sim', state_batch=BATCH):
+    """
+    Return the argv of the controller process, wired to the simulator ``sim``.
+
+    controller_yaml: its gains; task_params: a ros__parameters file of its
+    robot.*, desired.* and control_period (the scenario's, so that plant and
+    controller are one robot), loaded after the gains.
+    """
     argv = [sys.executable, '-m', 'mobman_ros.controller_node', '--ros-args',
-            '--params-file', controller_yaml, '-p', f'scenario:={scenario}',
-            '-p', 'use_sim_time:=true', '-p', f'state_batch:={int(state_batch)}']
+            '--params-file', controller_yaml]
+    if task_params is not None:
+        argv += ['--params-file', task_params]
+    argv += ['-p', 'use_sim_time:=true', '-p', f'state_batch:={int(state_batch)}']
     for topic in SIM_TOPICS:
         argv += ['-r', f'{topic}:={sim}/{topic}']
     return argv + ['-r', f'~/effort_commands:={sim}/effort_commands']
@@ -112,9 +120,9 @@ def stop(proc, timeout=5.0):
     return out
 
 
-def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, domain_id=None,
-                 sim_params=None, logs=None, timeout=None, on_period=None, settle=None,
-                 settle_timeout=2.0, env=None, node_name='lockstep_observer'):
+def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params=None,
+                 domain_id=None, sim_params=None, logs=None, timeout=None, on_period=None,
+                 settle=None, settle_timeout=2.0, env=None, node_name='lockstep_observer'):
     """
     Run the two nodes in lockstep, observed, until ``done()``; return {'wall_seconds': ...}.
 
@@ -124,7 +132,8 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, domain_id=N
     done(): true once enough is observed. on_period(): called between two
     checks (a progress display). settle(): after done, the observer spins
     on while it is true, for at most settle_timeout s (what is still on its
-    way). domain_id: the observer's and the processes' ROS_DOMAIN_ID
+    way). task_params: the controller's robot and task (controller_command);
+    domain_id: the observer's and the processes' ROS_DOMAIN_ID
     (default: the environment's); sim_params: a ros__parameters file of the
     simulator; logs: {'controller': file, 'sim': file} for their output
     (default: discarded); env: more environment of the processes.
@@ -151,7 +160,7 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, domain_id=N
                                            stdout=logs.get(name) or subprocess.DEVNULL,
                                            stderr=subprocess.STDOUT)
 
-        spawn('controller', controller_command(scenario_path, controller_yaml))
+        spawn('controller', controller_command(controller_yaml, task_params))
         deadline = time.monotonic() + START_TIMEOUT
 
         def controller_up():

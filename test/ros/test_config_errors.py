@@ -364,7 +364,7 @@ def ros_sets(draw):
     """Draw parameters to set: schema ones (valid or not), node ones, unknown names."""
     params = draw(parameter_sets())
     params = {k: v for k, v in params.items() if v is not None}
-    extra = draw(st.lists(st.sampled_from(['state_timeout', 'k_sigam', 'scenario']),
+    extra = draw(st.lists(st.sampled_from(['state_timeout', 'k_sigam', 'desired.radius']),
                           max_size=1))
     for name in extra:
         params[name] = draw(ROS_VALUE)

@@ -564,7 +564,8 @@ def test_the_message_object_path_gives_the_same_run():
 
 # -- the parameters the nodes add: descriptors, docs and YAML -----------------------------
 NODE_PARAMETERS = {
-    'controller': ('scenario', 'joints', 'sensor_frame', 'odom_frame', 'base_frame',
+    'controller': ('robot.wheel_radius', 'desired.radius', 'control_period', 'joints',
+                   'sensor_frame', 'odom_frame', 'base_frame',
                    'state_timeout', 'publish_state', 'state_batch'),
     'sim': ('scenario', 'mode', 'command_timeout', 'lockstep_timeout', 'joints',
             'odom_frame', 'base_frame', 'sensor_frame', 'publish_ground_truth',

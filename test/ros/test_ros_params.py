@@ -134,7 +134,7 @@ def test_live_change_is_accepted_and_reaches_the_law_next_cycle(graph):
     ('surface_bounds', [0.1, 0.2], 'surface_initial'),         # cross rule, other key
     ('surface_initial', 0.02, 'read-only'),                    # structural: read_only
     ('c_hat_initial', [2.0] * 5, 'read-only'),
-    ('scenario', '/tmp/other.yaml', 'read-only'),
+    ('robot.wheel_radius', 0.4, 'read-only'),
 ])
 def test_refused_change_keeps_the_old_values(graph, name, value, words):
     """A refused value gives a reason; parameters and the law's config are unchanged."""
