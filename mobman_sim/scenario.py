@@ -25,9 +25,10 @@ import copy
 import dataclasses
 from dataclasses import dataclass, field
 import math
-import os
 
 import yaml
+
+from .share import package_file
 
 
 class ScenarioError(ValueError):
@@ -318,6 +319,5 @@ def load_scenario(path, overrides=None):
 
 
 def paper_scenario_path():
-    """Return the path of config/scenarios/paper.yaml in the source tree."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.normpath(os.path.join(here, '..', 'config', 'scenarios', 'paper.yaml'))
+    """Return the path of the paper's scenario (config/scenarios/paper.yaml of the package)."""
+    return package_file('config', 'scenarios', 'paper.yaml')
