@@ -335,9 +335,11 @@ class Line(Path):
 
     def __init__(self, start, heading, speed, length, accel=0.5):
         """Check the parameters and plan the ramps."""
-        if len(start) != 2:
-            raise PathError(f'start: must be (x, y), got {start!r}')
-        self.x0, self.y0 = _check('start_x', start[0]), _check('start_y', start[1])
+        try:
+            x0, y0 = start
+        except (TypeError, ValueError):
+            raise PathError(f'start: must be (x, y), got {start!r}') from None
+        self.x0, self.y0 = _check('start_x', x0), _check('start_y', y0)
         self.heading = _check('heading', heading)
         self.speed = _check('speed', speed, positive=True)
         self.length = _check('length', length, positive=True)

@@ -342,6 +342,13 @@ TYPES = {'circle': Circle, 'ellipse': Ellipse, 'lemniscate': Lemniscate, 'line':
          'waypoints': Waypoints}
 
 
+def test_line_refuses_a_start_that_is_not_a_pair():
+    """Line(start=...) takes an (x, y) pair."""
+    for start in (1.0, (1.0,), (1.0, 2.0, 3.0)):
+        with pytest.raises(PathError, match='^start:'):
+            Line(start, 0.0, 1.0, 1.0)
+
+
 @pytest.mark.parametrize('kind', sorted(GOOD))
 def test_path_from_dict_builds_every_kind(kind):
     """Each kind's documented keys build that path."""
