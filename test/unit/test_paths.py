@@ -187,7 +187,7 @@ def test_circle_about_the_origin_bit_for_bit_on_a_fine_grid():
         assert bits(zeta[2]) == bits(0.0) and bits(ud[1]) == bits(0.0)
 
 
-def test_circle_starts_at_radius_zero_and_follows_it():
+def test_circle_starts_at_angle_zero_and_follows_it():
     """Pose (R, 0, 0) at t = 0, then (R cos wt, R sin wt, wt)."""
     path = Circle(0.0, 0.0, 2.0, 1.0)
     assert path.pose(0.0) == (2.0, 0.0, 0.0)
