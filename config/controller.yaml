@@ -114,8 +114,10 @@ controller:
     desired.theta1: 1.5707963267948966
     # desired theta2 of the arm (rad)
     desired.theta2: 1.5707963267948966
-    # lambda_d: desired contact force (N)
+    # lambda_d: desired contact force (N); a live change is reached at desired.force_ramp
     desired.force: 10.0
+    # rate (N/s) at which lambda_d moves to a new desired.force; 0 steps at once
+    desired.force_ramp: 5.0
     # the control period dt (s) the law assumes for its first step; later steps use the measured time between states (at most 10 dt)
     control_period: 0.001
     # joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: commands are published in this order, joint states are matched by these names

@@ -45,6 +45,13 @@ def controller_values(scenario):
     return values
 
 
+def ramp(current, target, rate, h):
+    """Return ``current`` moved towards ``target`` by at most ``rate h`` (rate 0: at once)."""
+    if rate <= 0.0 or abs(target - current) <= rate * h:
+        return target
+    return current + rate * h if target > current else current - rate * h
+
+
 def law_from_values(values):
     """
     Return (Geometry, Reference, dt) of the law from the controller's parameter values.

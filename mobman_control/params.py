@@ -231,7 +231,11 @@ TASK_SCHEMA = (
     _node('controller', 'desired.theta2', 'double', _HALF_PI,
           'desired theta2 of the arm (rad)', -10.0, 10.0),
     _node('controller', 'desired.force', 'double', 10.0,
-          'lambda_d: desired contact force (N)', 0.0, 1e3),
+          'lambda_d: desired contact force (N); a live change is reached at '
+          'desired.force_ramp', 0.0, 1e3, live=True),
+    _node('controller', 'desired.force_ramp', 'double', 5.0,
+          'rate (N/s) at which lambda_d moves to a new desired.force; 0 steps at once',
+          0.0, 1e4, live=True),
     _node('controller', 'control_period', 'double', 0.001,
           'the control period dt (s) the law assumes for its first step; later steps '
           'use the measured time between states (at most 10 dt)', 1e-5, 0.1),

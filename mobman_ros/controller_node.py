@@ -33,6 +33,7 @@ parameter (``mobman_ros.wire``); ``state_batch`` > 1 sends that many
 ~/state rows per message.
 """
 
+from dataclasses import replace
 import math
 import sys
 
@@ -43,6 +44,7 @@ from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_from_values
+from mobman_control.law_setup import ramp
 from mobman_control.measurement import from_sensors
 from mobman_control.measurement import MeasurementError
 from mobman_control.measurement import sensor_reading_at_rest
@@ -93,6 +95,8 @@ class ControllerNode(Node):
         self.state_timeout = values['state_timeout']
         self._publish_state = values['publish_state']
         self.state_batch = values['state_batch']
+        self._force_target = self.reference.force       # desired.force, changed live
+        self._force_ramp = values['desired.force_ramp']
         self.add_post_set_parameters_callback(self._on_node_parameters)
 
         # One wire format for every message (serialised CDR or message objects).
@@ -155,6 +159,20 @@ class ControllerNode(Node):
         for p in parameters:
             if p.name == 'state_timeout':
                 self.state_timeout = p.value
+            elif p.name == 'desired.force':
+                self._force_target = p.value
+                self.get_logger().info(f'lambda_d -> {p.value} N at {self._force_ramp} N/s')
+            elif p.name == 'desired.force_ramp':
+                self._force_ramp = p.value
+
+    def _ramp_force(self, ns):
+        """Move the law's lambda_d towards desired.force over the time since the last cycle."""
+        ref = self.law.reference
+        if ref.force == self._force_target:
+            return
+        h = self.dt if self._law_ns is None else max(0.0, (ns - self._law_ns) * 1e-9)
+        self.law.reference = replace(ref, force=ramp(ref.force, self._force_target,
+                                                     self._force_ramp, h))
 
     # -- input ---------------------------------------------------------------
     # Each topic gives the synchroniser the values the cycle uses: joint states
@@ -252,6 +270,7 @@ class ControllerNode(Node):
             except (MeasurementError, ArithmeticError) as exc:
                 reason, kind = str(exc), 'non_finite'
         if reason is None:
+            self._ramp_force(ns)
             self._law_ns = ns
             self._last_reading = (meas.q, wrench[1])
             tau, reason, kind = self._run_law(meas)
@@ -369,7 +388,7 @@ class ControllerNode(Node):
             tel.c_hat.tolist()
         rows = self._state_rows
         rows += (meas.t, *q, *e, *e_arm,
-                 tel.force, self.reference.force, tel.force_error,
+                 tel.force, self.law.reference.force, tel.force_error,
                  law.alpha_hat, *w_hat, *c_hat,
                  tel.omega_hat, tel.eta, tel.sigma_norm,
                  1.0 if tel.in_contact else 0.0, 1.0 if tel.saturated else 0.0,

@@ -628,3 +628,22 @@ def test_tare_removes_a_sensor_offset(controller_graph, readings):
         a + b + c for a, b, c in zip(at_rest, bias, (0.0, 0.0, 5.0)))})
     send_and_wait(executor, probe, pressed)
     assert abs(controller.law.telemetry.force - 5.0) < 1e-6   # a real force still reads
+
+
+def test_lambda_d_changes_live_at_its_ramp(controller_graph, readings):
+    """ros2 param set desired.force: lambda_d moves there at desired.force_ramp, per cycle."""
+    executor, controller, probe = controller_graph
+    send_and_wait(executor, probe, readings)
+    assert controller.law.reference.force == 10.0
+    (res,) = set_parameters(executor, probe, '/controller', {'desired.force_ramp': 1000.0})
+    assert res.successful, res.reason
+    (res,) = set_parameters(executor, probe, '/controller', {'desired.force': 14.0})
+    assert res.successful, res.reason
+    seen = []
+    for _ in range(6):                    # 1 ms a cycle: +1 N each, 4 N in 4 cycles
+        send_and_wait(executor, probe, readings)
+        seen.append(controller.law.reference.force)
+    assert seen[:4] == pytest.approx([11.0, 12.0, 13.0, 14.0]) and seen[4:] == [14.0, 14.0]
+    (res,) = set_parameters(executor, probe, '/controller', {'desired.force': -1.0})
+    assert not res.successful                          # out of range: refused, kept
+    assert controller.law.reference.force == 14.0

@@ -17,20 +17,23 @@
 from mobman_control.law_setup import controller_values
 from mobman_control.law_setup import law_from_values
 from mobman_control.law_setup import law_setup
+from mobman_control.law_setup import ramp
 from mobman_control.params import node_schema
 from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import paper_scenario_path
 import pytest
 
 TASK = tuple(s for s in node_schema('controller')
-             if s.name.startswith(('robot.', 'desired.')) or s.name == 'control_period')
+             if (s.name.startswith(('robot.', 'desired.')) or s.name == 'control_period')
+             and s.name != 'desired.force_ramp')
 
 
-def test_every_task_value_is_a_read_only_controller_parameter():
-    """robot.*, desired.* and control_period: read-only schema entries, scenario names."""
+def test_every_task_value_is_a_controller_parameter():
+    """robot.*, desired.* and control_period: schema entries named as in a scenario."""
     paper = controller_values(load_scenario(paper_scenario_path()))
     assert {s.name for s in TASK} == set(paper)
-    assert all(not s.live and s.scope == 'controller' for s in TASK)
+    assert all(s.scope == 'controller' for s in TASK)
+    assert [s.name for s in TASK if s.live] == ['desired.force']     # the rest: read-only
 
 
 def test_the_defaults_are_the_paper_scenario():
@@ -59,3 +62,11 @@ def test_a_task_the_law_cannot_track_is_refused_naming_the_key(key, value, words
     values[key] = value
     with pytest.raises(ValueError, match=words):
         law_from_values(values)
+
+
+def test_ramp_moves_at_its_rate_and_stops_at_the_target():
+    """lambda_d's ramp: rate h per cycle, never past the target; rate 0 jumps."""
+    assert ramp(10.0, 14.0, 1000.0, 0.001) == 11.0
+    assert ramp(10.0, 14.0, 1000.0, 0.01) == 14.0
+    assert ramp(14.0, 10.0, 5.0, 0.1) == 13.5
+    assert ramp(10.0, 14.0, 0.0, 0.001) == 14.0
