@@ -69,6 +69,7 @@ import yaml
 
 from .envelope_plots import pass_fail_map
 from .envelope_plots import worst_series
+from .inputs import check_duration
 from .inputs import InputError
 from .inputs import read_faults
 from .metrics import to_jsonable
@@ -174,10 +175,7 @@ def _number(value, where):
 
 
 def _duration(value, where):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-            0.0 < value < math.inf):
-        raise EnvelopeError(f'{where}: expected a positive number of seconds, got {value!r}')
-    return float(value)
+    return check_duration(value, where, EnvelopeError)
 
 
 def _dotted(raw, key):

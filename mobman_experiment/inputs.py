@@ -22,6 +22,7 @@ user gives them here, and only here: every bad file, key or value becomes an
 """
 
 from dataclasses import dataclass
+import math
 import sys
 
 from mobman_control.params import ConfigError
@@ -76,6 +77,14 @@ def split_overrides(pairs):
         else:
             scenario[key] = value
     return controller, scenario
+
+
+def check_duration(value, where, error=InputError):
+    """Return a run's duration (s) as a float; ``error`` (naming ``where``) if it is not one."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+            0.0 < value < math.inf):
+        raise error(f'{where}: expected a positive number of seconds, got {value!r}')
+    return float(value)
 
 
 def read_faults(faults):

@@ -39,6 +39,7 @@ import os
 from mobman_sim.share import package_file
 import yaml
 
+from .inputs import check_duration
 from .inputs import InputError
 from .inputs import load_inputs
 from .metrics import write_json
@@ -94,10 +95,7 @@ def load_sweep(path, scenario_path=None, controller_path=None):
 
 
 def _duration(value, where):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-            0.0 < value < math.inf):
-        raise SweepError(f'{where}: expected a positive number of seconds, got {value!r}')
-    return float(value)
+    return check_duration(value, where, SweepError)
 
 
 def _sets(case, where):
