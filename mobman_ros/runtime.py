@@ -22,10 +22,12 @@ through :func:`run_node`.
 """
 
 import gc
+import signal
 
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 #: Exit status of a node that refused to start (a bad parameter, scenario or file).
@@ -70,7 +72,13 @@ def run_node(node_class, args=None, name=None):
     collection then no longer walks tens of thousands of objects in the middle
     of a control step.
     """
-    rclpy.init(args=args)
+    # SIGINT and SIGTERM ask the spin loop to stop; the node is destroyed and the
+    # context shut down only after the last callback has returned, so no timer or
+    # subscription of the node ever runs on a context that is gone (rclpy's own
+    # handlers shut the context down under a running callback). A second signal
+    # interrupts at once.
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = StopRequest()
     node = None
     try:
         try:
@@ -83,11 +91,37 @@ def run_node(node_class, args=None, name=None):
         executor.add_node(node)
         gc.collect()
         gc.freeze()
-        spin(executor)
+        spin(executor, until=stop.requested)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        stop.restore()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+class StopRequest:
+    """SIGINT and SIGTERM as a request to stop the spin loop; a second one interrupts."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self):
+        """Install the handlers (the previous ones come back with restore())."""
+        self.signum = None
+        self._previous = {s: signal.signal(s, self._on_signal) for s in self.SIGNALS}
+
+    def _on_signal(self, signum, frame):
+        if self.signum is not None:
+            raise KeyboardInterrupt
+        self.signum = signum
+
+    def requested(self):
+        """Return True once a signal has asked to stop."""
+        return self.signum is not None
+
+    def restore(self):
+        """Put the previous signal handlers back."""
+        for s, handler in self._previous.items():
+            signal.signal(s, handler)

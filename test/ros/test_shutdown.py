@@ -1,0 +1,129 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+SIGINT and SIGTERM end the node processes cleanly: status 0, no traceback.
+
+Real processes, as ``ros2 run`` starts them, signalled many times while the
+lockstep loop runs (each trial waits for the log lines that say it runs,
+not for a wall-clock delay), and alone while waiting for their peer.
+"""
+
+import signal
+import subprocess
+import threading
+import time
+
+from mobman_ros.graph import controller_command
+from mobman_ros.graph import sim_command
+from mobman_sim.share import package_file
+import pytest
+from ros_fixtures import domain_id
+from ros_fixtures import ros_env
+
+pytestmark = pytest.mark.ros
+
+CONTROLLER = package_file('config', 'controller.yaml')
+SCENARIO = package_file('config', 'scenarios', 'paper.yaml')
+SIGNALS = {'SIGINT': signal.SIGINT, 'SIGTERM': signal.SIGTERM}
+#: What a clean shutdown never prints.
+DIRTY = ('Traceback', 'context is invalid', 'Failed to publish', 'RCLError')
+
+
+class Process:
+    """A child process whose output is read line by line as it comes."""
+
+    def __init__(self, argv, env):
+        """Start ``argv`` with ``env``; drain its output in a thread."""
+        self.proc = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, text=True)
+        self.lines = []
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            self.lines.append(line)
+
+    def saw(self, words):
+        """Return True once a line containing ``words`` has been printed."""
+        return any(words in line for line in self.lines)
+
+    def finish(self, timeout=30.0):
+        """Wait for the end; return (status, output). Killed (and status None) if it hangs."""
+        try:
+            status = self.proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+            status = None
+        self._reader.join(timeout=5.0)
+        return status, ''.join(self.lines)
+
+
+def wait_for(predicate, timeout=60.0):
+    """Wait until ``predicate()`` holds (a condition, polled); False on timeout."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.02)
+    return True
+
+
+def assert_clean(status, out):
+    """Status 0, and none of the words of an unclean end in the output."""
+    assert status == 0, out[-2000:]
+    dirty = [w for w in DIRTY if w in out]
+    assert not dirty, out[-2000:]
+
+
+@pytest.mark.parametrize('trial', range(6))
+def test_a_running_pair_stops_cleanly_on_a_signal(trial):
+    """
+    Both nodes in lockstep, signalled: SIGINT and SIGTERM, three times each.
+
+    The simulator first, the controller first, or the simulator alone and the
+    controller once the simulator has gone.
+    """
+    sig = (signal.SIGINT, signal.SIGTERM)[trial % 2]
+    env = ros_env(domain_id(24))
+    controller = Process(controller_command(CONTROLLER), env)
+    sim = Process(sim_command(SCENARIO, ground_truth=False), env)
+    try:
+        assert wait_for(lambda: controller.saw('state ok') and sim.saw('lockstep running')), \
+            ''.join(controller.lines + sim.lines)[-2000:]
+        first, second = (sim, controller) if trial % 3 != 1 else (controller, sim)
+        first.proc.send_signal(sig)
+        if trial % 3 == 2:
+            first.proc.wait(timeout=30.0)
+        second.proc.send_signal(sig)
+    finally:
+        results = [p.finish() for p in (controller, sim)]
+    for status, out in results:
+        assert_clean(status, out)
+
+
+@pytest.mark.parametrize('which', ['sim', 'controller'])
+@pytest.mark.parametrize('name', sorted(SIGNALS))
+def test_a_node_alone_stops_cleanly_on_a_signal(which, name):
+    """A node waiting for its peer (nothing arrives) ends with status 0 too."""
+    argv = sim_command(SCENARIO) if which == 'sim' else controller_command(CONTROLLER)
+    node = Process(argv, ros_env(domain_id(26)))
+    try:
+        assert wait_for(lambda: node.saw('ready')), ''.join(node.lines)
+        node.proc.send_signal(SIGNALS[name])
+    finally:
+        status, out = node.finish()
+    assert_clean(status, out)
