@@ -136,3 +136,7 @@ controller:
     state_batch: 1
     # how messages are written and read: cdr (serialised bytes with the package's codec), messages (rclpy message objects) or auto (cdr if its start-up self-check passes)
     wire_format: 'auto'
+    # ~/tare is refused when the reading is farther than this (N) from the tool's weight: the tool may be in contact
+    tare_max_offset: 1.0
+    # ~/tare is refused while any base or joint rate exceeds this (m/s, rad/s)
+    tare_max_speed: 0.01

@@ -261,6 +261,12 @@ NODE_SCHEMA = (
           '[fields]); n > 1 sends n cycles at once (layout [cycles, fields]), n times fewer '
           'messages, none left out', 1, 1000),
     _node('controller', 'wire_format', 'string', 'auto', _WIRE_TEXT, choices=_WIRE),
+    _node('controller', 'tare_max_offset', 'double', 1.0,
+          "~/tare is refused when the reading is farther than this (N) from the tool's "
+          'weight: the tool may be in contact', 0.0, 1e3, live=True),
+    _node('controller', 'tare_max_speed', 'double', 0.01,
+          '~/tare is refused while any base or joint rate exceeds this (m/s, rad/s)',
+          0.0, 10.0, live=True),
     _node('sim', 'scenario', 'string', '', 'scenario YAML file' + _SCENARIO_TEXT),
     _node('sim', 'mode', 'string', 'lockstep',
           'lockstep: one physics step per command for the state just published; realtime: '

@@ -129,6 +129,9 @@ class ControllerNode(Node):
         self.force_offset = None           # sensor offset removed by ~/tare (3, N), or None
         self._last_reading = None          # (q, raw sensor force) of the last cycle run
         self.create_service(Trigger, '~/tare', self._on_tare)
+        self.create_service(Trigger, '~/clear_tare', self._on_clear_tare)
+        self.tare_max_offset = values['tare_max_offset']
+        self.tare_max_speed = values['tare_max_speed']
 
         # Counters and status (also in the diagnostics).
         self.cycles = 0
@@ -164,6 +167,8 @@ class ControllerNode(Node):
                 self.get_logger().info(f'lambda_d -> {p.value} N at {self._force_ramp} N/s')
             elif p.name == 'desired.force_ramp':
                 self._force_ramp = p.value
+            elif p.name in ('tare_max_offset', 'tare_max_speed'):
+                setattr(self, p.name, p.value)
 
     def _ramp_force(self, ns):
         """Move the law's lambda_d towards desired.force over the time since the last cycle."""
@@ -272,7 +277,7 @@ class ControllerNode(Node):
         if reason is None:
             self._ramp_force(ns)
             self._law_ns = ns
-            self._last_reading = (meas.q, wrench[1])
+            self._last_reading = (meas.q, meas.q_dot, wrench[1])
             tau, reason, kind = self._run_law(meas)
         if reason is not None:
             self.refused[kind] += 1
@@ -293,24 +298,57 @@ class ControllerNode(Node):
 
         The offset is the last raw reading minus what the sensor should read
         there (the tool's weight in the sensor frame); it is removed from every
-        later reading, until the next tare.
+        later reading, until the next tare or ~/clear_tare. Refused, with the
+        reason, when there is no state yet, when the robot moves (a joint or
+        base rate above tare_max_speed), or when the reading is more than
+        tare_max_offset from the tool's weight (the tool may be pressing on
+        something: taking that as the offset would double the real force).
         """
-        if self._last_reading is None:
+        reason = self._tare_refusal()
+        if reason is None:
+            q, _, raw = self._last_reading
+            offset = [r - e for r, e in zip(raw, sensor_reading_at_rest(
+                q, self.tool_mass).tolist())]
+            size = math.sqrt(sum(v * v for v in offset))
+            if not math.isfinite(size):
+                reason = f'offset {offset!r} is not finite'
+            elif size > self.tare_max_offset:
+                reason = (f"the reading is {size:.3f} N from the tool's weight (more than "
+                          f'tare_max_offset {self.tare_max_offset} N): the tool may be in '
+                          'contact')
+        if reason is not None:
             response.success = False
-            response.message = 'no state used yet: tare needs one (tool at rest, off the surface)'
-            return response
-        q, raw = self._last_reading
-        offset = [r - e for r, e in zip(raw, sensor_reading_at_rest(q, self.tool_mass).tolist())]
-        if not all(math.isfinite(v) for v in offset):
-            response.success = False
-            response.message = f'offset {offset!r} is not finite: not taken'
+            response.message = f'tare refused: {reason}; offset kept ({self._offset_text()})'
+            self.get_logger().warning(response.message)
             return response
         self.force_offset = tuple(offset)
         response.success = True
-        response.message = ('sensor offset taken (N, sensor frame): '
-                            + ', '.join(f'{v:.4f}' for v in offset))
+        response.message = f'sensor offset taken: {self._offset_text()}'
         self.get_logger().info(response.message)
         return response
+
+    def _tare_refusal(self):
+        """Return why no tare can be taken from the last state, or None."""
+        if self._last_reading is None:
+            return 'no state used yet (tare needs one, tool at rest, off the surface)'
+        speed = max(abs(v) for v in self._last_reading[1])
+        if not speed <= self.tare_max_speed:
+            return (f'the robot moves ({speed:.4f} m/s or rad/s, more than tare_max_speed '
+                    f'{self.tare_max_speed})')
+        return None
+
+    def _on_clear_tare(self, request, response):
+        """Forget the sensor offset: readings are used as they come again."""
+        self.force_offset = None
+        response.success = True
+        response.message = 'sensor offset cleared'
+        self.get_logger().info(response.message)
+        return response
+
+    def _offset_text(self):
+        if self.force_offset is None:
+            return 'none'
+        return '(' + ', '.join(f'{v:.4f}' for v in self.force_offset) + ') N, sensor frame'
 
     def _now_ns(self):
         """Return the node clock's time in ns (what get_clock().now() holds, without it)."""
@@ -443,7 +481,8 @@ class ControllerNode(Node):
             KeyValue(key='refused_' + k, value=str(v)) for k, v in self.refused.items()] + [
             KeyValue(key='config_variant', value=self._live.config.variant),
             KeyValue(key='parameter_changes_accepted', value=str(self._live.accepted)),
-            KeyValue(key='parameter_changes_refused', value=str(self._live.refused))]
+            KeyValue(key='parameter_changes_refused', value=str(self._live.refused)),
+            KeyValue(key='force_offset', value=self._offset_text())]
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = TimeMsg(sec=now // 1_000_000_000, nanosec=now % 1_000_000_000)
         self._diag_pub.publish(msg)

@@ -603,31 +603,61 @@ def test_node_parameters_are_described_ranged_and_documented(tmp_path):
                 node.destroy_node()
 
 
-def test_tare_removes_a_sensor_offset(controller_graph, readings):
-    """~/tare with the tool off the surface: a biased reading then gives zero contact force."""
-    from mobman_control.measurement import sensor_reading_at_rest
+def tare(controller, service='tare'):
+    """Call the tare service (or clear_tare) as a client would; return the response."""
     from std_srvs.srv import Trigger
+    handler = controller._on_tare if service == 'tare' else controller._on_clear_tare
+    return handler(Trigger.Request(), Trigger.Response())
+
+
+def test_tare_removes_a_sensor_offset_and_refuses_when_unsafe(controller_graph, readings):
+    """
+    ~/tare at rest, off the surface: the offset goes, a real force still reads.
+
+    Refused with the reason (and the offset kept) before any state, while the
+    robot moves, or when the reading is farther from the tool's weight than
+    tare_max_offset (it may be a contact); ~/clear_tare forgets the offset.
+    """
+    from mobman_control.measurement import sensor_reading_at_rest
     executor, controller, probe = controller_graph
-    assert '/controller/tare' in dict(controller.get_service_names_and_types())
-    refused = controller._on_tare(Trigger.Request(), Trigger.Response())
+    services = dict(controller.get_service_names_and_types())
+    assert '/controller/tare' in services and '/controller/clear_tare' in services
+    refused = tare(controller)
     assert not refused.success and 'no state' in refused.message
     q = [readings.base_pose[0], readings.base_pose[1], 0.0, *readings.joint_positions[2:]]
     q[2] = 2.0 * math.atan2(readings.base_pose[5], readings.base_pose[6]) - 0.5 * math.pi
-    bias = (0.4, -0.3, 2.0)
+    bias = (0.4, -0.3, 2.0)                             # 2.08 N: reads as a contact
     at_rest = sensor_reading_at_rest(q, controller.tool_mass).tolist()
-    biased = readings.__class__(**{**readings.__dict__, 'wrench_force': tuple(
-        a + b for a, b in zip(at_rest, bias))})
-    send_and_wait(executor, probe, biased)
+
+    def reading(extra=(0.0, 0.0, 0.0), moving=False):
+        fields = {**readings.__dict__, 'wrench_force': tuple(
+            a + b + c for a, b, c in zip(at_rest, bias, extra))}
+        if not moving:
+            fields['base_twist'] = (0.0,) * 6
+            fields['joint_velocities'] = (0.0,) * 5
+        return readings.__class__(**fields)
+
+    send_and_wait(executor, probe, reading(moving=True))
+    refused = tare(controller)
+    assert not refused.success and 'moves' in refused.message, refused.message
+    send_and_wait(executor, probe, reading())
     assert controller.law.telemetry.force > 1.9        # the bias reads as contact
-    done = controller._on_tare(Trigger.Request(), Trigger.Response())
+    refused = tare(controller)                           # 2.08 N > tare_max_offset 1.0 N
+    assert not refused.success and 'may be in contact' in refused.message, refused.message
+    assert controller.force_offset is None
+    (res,) = set_parameters(executor, probe, '/controller', {'tare_max_offset': 3.0})
+    assert res.successful, res.reason
+    done = tare(controller)
     assert done.success, done.message
     assert all(abs(o - b) < 1e-9 for o, b in zip(controller.force_offset, bias))
-    send_and_wait(executor, probe, biased)
+    send_and_wait(executor, probe, reading())
     assert controller.law.telemetry.force < 1e-9       # offset gone: no contact
-    pressed = readings.__class__(**{**readings.__dict__, 'wrench_force': tuple(
-        a + b + c for a, b, c in zip(at_rest, bias, (0.0, 0.0, 5.0)))})
-    send_and_wait(executor, probe, pressed)
+    send_and_wait(executor, probe, reading(extra=(0.0, 0.0, 5.0)))
     assert abs(controller.law.telemetry.force - 5.0) < 1e-6   # a real force still reads
+    cleared = tare(controller, 'clear_tare')
+    assert cleared.success and controller.force_offset is None
+    send_and_wait(executor, probe, reading())
+    assert controller.law.telemetry.force > 1.9        # the raw reading again
 
 
 def test_lambda_d_changes_live_at_its_ramp(controller_graph, readings):
