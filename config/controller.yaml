@@ -136,6 +136,8 @@ controller:
     state_batch: 1
     # how messages are written and read: cdr (serialised bytes with the package's codec), messages (rclpy message objects) or auto (cdr if its start-up self-check passes)
     wire_format: 'auto'
+    # after this long (wall s) without its peer the node says which topics it waits on and what remapping is probably missing (then once a minute); 0 never
+    peer_hint_after: 5.0
     # ~/tare is refused when the reading is farther than this (N) from the tool's weight: the tool may be in contact
     tare_max_offset: 1.0
     # ~/tare is refused while any base or joint rate exceeds this (m/s, rad/s)

@@ -28,3 +28,5 @@ sim:
     faults: ''
     # how messages are written and read: cdr (serialised bytes with the package's codec), messages (rclpy message objects) or auto (cdr if its start-up self-check passes)
     wire_format: 'auto'
+    # after this long (wall s) without its peer the node says which topics it waits on and what remapping is probably missing (then once a minute); 0 never
+    peer_hint_after: 5.0

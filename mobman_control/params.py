@@ -261,6 +261,10 @@ NODE_SCHEMA = (
           '[fields]); n > 1 sends n cycles at once (layout [cycles, fields]), n times fewer '
           'messages, none left out', 1, 1000),
     _node('controller', 'wire_format', 'string', 'auto', _WIRE_TEXT, choices=_WIRE),
+    _node('controller', 'peer_hint_after', 'double', 5.0,
+          'after this long (wall s) without its peer the node says which topics it waits '
+          'on and what remapping is probably missing (then once a minute); 0 never',
+          0.0, 3600.0),
     _node('controller', 'tare_max_offset', 'double', 1.0,
           "~/tare is refused when the reading is farther than this (N) from the tool's "
           'weight: the tool may be in contact', 0.0, 1e3, live=True),
@@ -297,6 +301,10 @@ NODE_SCHEMA = (
           'fault injection: a YAML mapping of mobman_sim.sensor_faults.Faults keys, e.g. '
           "'{force_noise_std: 0.5, state_loss: 0.2}'; '' none"),
     _node('sim', 'wire_format', 'string', 'auto', _WIRE_TEXT, choices=_WIRE),
+    _node('sim', 'peer_hint_after', 'double', 5.0,
+          'after this long (wall s) without its peer the node says which topics it waits '
+          'on and what remapping is probably missing (then once a minute); 0 never',
+          0.0, 3600.0),
 )
 
 LAW_SCHEMA = SCHEMA

@@ -50,6 +50,8 @@ from mobman_control.measurement import MeasurementError
 from mobman_control.measurement import sensor_reading_at_rest
 from mobman_control.params import ConfigError
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
@@ -66,6 +68,9 @@ from .runtime import run_node
 from .stamp_sync import StampSynchronizer
 from .wire import Wire
 from .wire import WireError
+from .wiring import CONTROLLER_REMAPS
+from .wiring import topics_text
+from .wiring import WiringHint
 
 _OK = DiagnosticStatus.OK
 _WARN = DiagnosticStatus.WARN
@@ -151,6 +156,10 @@ class ControllerNode(Node):
         self._start_ns = self.get_clock().now().nanoseconds
         self._watch_ns = self._start_ns    # the watchdog counts state_timeout from here
         self.create_timer(0.02, self._watchdog)
+        # On a steady clock: with use_sim_time and no simulator the node clock stands still.
+        self._hint = WiringHint(self.get_logger(), values['peer_hint_after'])
+        self._state_seen = False
+        self.create_timer(0.5, self._check_wiring, clock=Clock(clock_type=ClockType.STEADY_TIME))
         ref = self.reference
         self.get_logger().info(
             f'controller ready: circle R {ref.radius} m at {ref.rate} rad/s, lambda_d '
@@ -210,7 +219,22 @@ class ControllerNode(Node):
             self.get_logger().warning(str(exc), throttle_duration_sec=1.0)
             return None
 
+    def _check_wiring(self):
+        self._hint.check(self._state_seen, self._wiring_text)
+
+    def _wiring_text(self):
+        """Say which state topics have sent nothing, and the remapping probably missing."""
+        subs = {self.resolve_topic_name(t): self.count_publishers(self.resolve_topic_name(t))
+                for t in ('joint_states', 'odom', 'wrench')}
+        text = (f'no state after {self._hint.after:g} s on {topics_text(subs, "publishers")}; '
+                f'commands go to {self._cmd_pub.topic_name}')
+        if self.get_parameter('use_sim_time').value and self.get_clock().now().nanoseconds == 0:
+            text += ', and no /clock has come (use_sim_time: is the simulator running?)'
+        return (text + '. If the simulator runs, remap the controller to its topics, e.g. '
+                + CONTROLLER_REMAPS)
+
     def _offer(self, slot, ns, values):
+        self._state_seen = True
         group = self._sync.add(slot, ns, values)
         if group is not None:
             self._cycle(ns, *group)

@@ -88,6 +88,9 @@ from .parameters import declare_node_parameters
 from .runtime import run_node
 from .wire import Wire
 from .wire import WireError
+from .wiring import CONTROLLER_REMAPS
+from .wiring import topics_text
+from .wiring import WiringHint
 
 
 class SimNode(Node):
@@ -162,6 +165,7 @@ class SimNode(Node):
         self._published_at = 0.0
         self._republished_at = 0.0
         self._refuse_log_at = -math.inf
+        self._hint = WiringHint(self.get_logger(), values['peer_hint_after'])
         self._publish_state()
         if self.mode == 'lockstep':
             self.create_timer(0.02, self._lockstep_watch, clock=self._wall)
@@ -266,7 +270,9 @@ class SimNode(Node):
     def _lockstep_watch(self):
         now = time.monotonic()
         if not self._started:
-            if self._connected():
+            connected = self._connected()
+            self._hint.check(connected, self._wiring_text)
+            if connected:
                 self._started = True
                 self.get_logger().info('controller connected: lockstep running')
                 self._publish_state()
@@ -277,7 +283,7 @@ class SimNode(Node):
             self.counters['lockstep_timeouts'] += 1
             self.get_logger().warning(
                 f'lockstep: no command for {now - self._published_at:.3f} s: stepping '
-                'with the held efforts', throttle_duration_sec=1.0)
+                'with the held efforts', throttle_duration_sec=10.0)
             self._advance()
         elif now - self._republished_at > 0.1:
             # The state may have gone out before the controller matched: send it again
@@ -291,6 +297,20 @@ class SimNode(Node):
                 and self._wrench_pub.get_subscription_count() > 0
                 and self.count_publishers(self._command_topic()) > 0
                 and (self._truth_pub is None or self._truth_pub.get_subscription_count() > 0))
+
+    def _wiring_text(self):
+        """Say which of the lockstep's topics have no controller on them."""
+        subs = {p.topic_name: p.get_subscription_count()
+                for p in (self._js_pub, self._odom_pub, self._wrench_pub)}
+        pubs = self.count_publishers(self._command_topic())
+        text = (f'no controller after {self._hint.after:g} s: subscribers on '
+                f'{topics_text(subs, "subscribers")}, publishers on {self._command_topic()}: '
+                f'{pubs}')
+        if self._truth_pub is not None:
+            text += (f', subscribers on {self._truth_pub.topic_name}: '
+                     f'{self._truth_pub.get_subscription_count()}')
+        return (text + '. Lockstep waits for all of them; start the controller remapped to '
+                f'these topics ({CONTROLLER_REMAPS}, as the launch file does)')
 
     def _command_topic(self):
         return self.resolve_topic_name('~/effort_commands')

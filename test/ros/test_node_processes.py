@@ -13,15 +13,17 @@
 # limitations under the License.
 
 """
-SIGINT and SIGTERM end the node processes cleanly: status 0, no traceback.
+The node processes as ``ros2 run`` starts them: shutdown on a signal, wiring hints.
 
-Real processes, as ``ros2 run`` starts them, signalled many times while the
-lockstep loop runs (each trial waits for the log lines that say it runs,
-not for a wall-clock delay), and alone while waiting for their peer.
+SIGINT and SIGTERM end them cleanly (status 0, no traceback), tried many
+times while the lockstep loop runs (each trial waits for the log lines that
+say it runs, not for a wall-clock delay) and alone while waiting for their
+peer. Miswired, each says once what it waits for.
 """
 
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -127,3 +129,25 @@ def test_a_node_alone_stops_cleanly_on_a_signal(which, name):
     finally:
         status, out = node.finish()
     assert_clean(status, out)
+
+
+def test_a_miswired_pair_says_what_it_waits_for():
+    """The controller started without remappings: both name the topics and the remapping."""
+    env = ros_env(domain_id(27))
+    hint = ['-p', 'peer_hint_after:=0.5']
+    argv = [sys.executable, '-m', 'mobman_ros.controller_node', '--ros-args', '--params-file',
+            CONTROLLER, '-p', 'use_sim_time:=true']               # no remapping
+    controller = Process(argv + hint, env)
+    sim = Process(sim_command(SCENARIO) + hint, env)
+    try:
+        assert wait_for(lambda: controller.saw('no state after') and sim.saw('no controller'))
+    finally:
+        for p in (controller, sim):
+            p.proc.send_signal(signal.SIGINT)
+        results = [p.finish() for p in (controller, sim)]
+    c_out, s_out = results[0][1], results[1][1]
+    assert '/joint_states (0 publishers)' in c_out and 'joint_states:=/sim/joint_states' in c_out
+    assert '/sim/joint_states (0 subscribers)' in s_out and '/sim/effort_commands' in s_out
+    assert c_out.count('no state after') == 1 and s_out.count('no controller') == 1   # once
+    for status, out in results:
+        assert_clean(status, out)
