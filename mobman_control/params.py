@@ -241,6 +241,18 @@ TASK_SCHEMA = (
           'use the measured time between states (at most 10 dt)', 1e-5, 0.1),
 )
 
+
+def _runtime_entries(scope):
+    """Return the entries both nodes have, alike: the wire format and the wiring hint."""
+    return (
+        _node(scope, 'wire_format', 'string', 'auto', _WIRE_TEXT, choices=_WIRE),
+        _node(scope, 'peer_hint_after', 'double', 5.0,
+              'after this long (wall s) without its peer the node says which topics it '
+              'waits on and what remapping is probably missing (then once a minute); '
+              '0 never', 0.0, 3600.0),
+    )
+
+
 NODE_SCHEMA = (
     _node('controller', 'joints', 'string[5]', JOINTS,
           'joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: '
@@ -260,11 +272,7 @@ NODE_SCHEMA = (
           'rows of ~/state per message: 1 sends each cycle as it is computed (layout '
           '[fields]); n > 1 sends n cycles at once (layout [cycles, fields]), n times fewer '
           'messages, none left out', 1, 1000),
-    _node('controller', 'wire_format', 'string', 'auto', _WIRE_TEXT, choices=_WIRE),
-    _node('controller', 'peer_hint_after', 'double', 5.0,
-          'after this long (wall s) without its peer the node says which topics it waits '
-          'on and what remapping is probably missing (then once a minute); 0 never',
-          0.0, 3600.0),
+    *_runtime_entries('controller'),
     _node('controller', 'tare_max_offset', 'double', 1.0,
           "~/tare is refused when the reading is farther than this (N) from the tool's "
           'weight: the tool may be in contact', 0.0, 1e3, live=True),
@@ -300,11 +308,7 @@ NODE_SCHEMA = (
     _node('sim', 'faults', 'string', '',
           'fault injection: a YAML mapping of mobman_sim.sensor_faults.Faults keys, e.g. '
           "'{force_noise_std: 0.5, state_loss: 0.2}'; '' none"),
-    _node('sim', 'wire_format', 'string', 'auto', _WIRE_TEXT, choices=_WIRE),
-    _node('sim', 'peer_hint_after', 'double', 5.0,
-          'after this long (wall s) without its peer the node says which topics it waits '
-          'on and what remapping is probably missing (then once a minute); 0 never',
-          0.0, 3600.0),
+    *_runtime_entries('sim'),
 )
 
 LAW_SCHEMA = SCHEMA
