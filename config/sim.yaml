@@ -26,6 +26,12 @@ sim:
     ground_truth_batch: 1
     # fault injection: a YAML mapping of mobman_sim.sensor_faults.Faults keys, e.g. '{force_noise_std: 0.5, state_loss: 0.2}'; '' none
     faults: ''
+    # /diagnostics turns WARN when more than this share of the steps of the last held_command_window ran on a held command (none new since the step before)
+    held_command_warn_share: 0.05
+    # the sliding window (sim s) of held_command_share
+    held_command_window: 1.0
+    # publish ~/markers (visualization_msgs/MarkerArray) this often (Hz of sim time); 0 never
+    marker_rate: 20.0
     # how messages are written and read: cdr (serialised bytes with the package's codec), messages (rclpy message objects) or auto (cdr if its start-up self-check passes)
     wire_format: 'auto'
     # after this long (wall s) without its peer the node says which topics it waits on and what remapping is probably missing (then once a minute); 0 never

@@ -308,6 +308,15 @@ NODE_SCHEMA = (
     _node('sim', 'faults', 'string', '',
           'fault injection: a YAML mapping of mobman_sim.sensor_faults.Faults keys, e.g. '
           "'{force_noise_std: 0.5, state_loss: 0.2}'; '' none"),
+    _node('sim', 'held_command_warn_share', 'double', 0.05,
+          '/diagnostics turns WARN when more than this share of the steps of the last '
+          'held_command_window ran on a held command (none new since the step before)',
+          0.0, 1.0, live=True),
+    _node('sim', 'held_command_window', 'double', 1.0,
+          'the sliding window (sim s) of held_command_share', 0.001, 600.0),
+    _node('sim', 'marker_rate', 'double', 20.0,
+          'publish ~/markers (visualization_msgs/MarkerArray) this often (Hz of sim time); '
+          '0 never', 0.0, 100.0),
     *_runtime_entries('sim'),
 )
 

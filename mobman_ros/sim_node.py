@@ -30,7 +30,12 @@ Modes (parameter ``mode``):
   ``lockstep_timeout`` (wall s), the world steps with the held (or zero)
   efforts and the timeout is counted.
 * ``realtime``: step on a wall-clock timer at the scenario's dt with the
-  latest command.
+  latest command. A step for which no valid command came since the step
+  before runs on the held one (or on zero efforts): such steps are counted
+  (``held_command_steps``), their share of the last ``held_command_window``
+  sim seconds is in ``/diagnostics`` (``held_command_share``), and the status
+  is WARN above ``held_command_warn_share``. Lockstep counts them too (a
+  lockstep timeout, a lost state).
 
 A command with a non-finite value or the wrong length is refused (counted,
 throttled log); one beyond the world's effort limits is clipped to them
@@ -93,6 +98,32 @@ from .wiring import topics_text
 from .wiring import WiringHint
 
 
+class HeldSteps:
+    """A sliding window of the last ``size`` steps: which ran on a held command."""
+
+    def __init__(self, size):
+        """Start empty; the share counts the steps taken so far until ``size`` are."""
+        self._ring = bytearray(size)
+        self._next = 0
+        self._held = 0
+        self.count = 0              # steps in the window (at most size)
+
+    def add(self, held):
+        """Add one step (``held`` True when it ran on a held command)."""
+        ring, i = self._ring, self._next
+        new = 1 if held else 0
+        self._held += new - ring[i]
+        ring[i] = new
+        self._next = i + 1 if i + 1 < len(ring) else 0
+        if self.count < len(ring):
+            self.count += 1
+
+    @property
+    def share(self):
+        """Return the share of the window's steps that ran on a held command (0 if none)."""
+        return self._held / self.count if self.count else 0.0
+
+
 class SimNode(Node):
     """Steps a World and publishes what its sensors read."""
 
@@ -122,6 +153,8 @@ class SimNode(Node):
         self.lockstep_timeout = values['lockstep_timeout']
         self._clock_period_ns = round(values['clock_period'] * 1e9)
         self.truth_batch = values['ground_truth_batch']
+        self.held_warn_share = values['held_command_warn_share']
+        self._held_steps = HeldSteps(max(1, round(values['held_command_window'] / self.dt)))
         self.add_on_set_parameters_callback(self._on_set)
 
         # One wire format for every message (serialised CDR or message objects).
@@ -153,7 +186,8 @@ class SimNode(Node):
 
         self.counters = {'steps': 0, 'commands': 0, 'refused_non_finite': 0,
                          'refused_length': 0, 'lockstep_timeouts': 0,
-                         'command_timeouts': 0, 'commands_clipped': 0}
+                         'command_timeouts': 0, 'commands_clipped': 0,
+                         'held_command_steps': 0}
         if self._inject is not None:
             self.counters.update(faulted_steps=0, states_lost=0, states_delayed=0)
         self._injected_step = None        # faults: (world t, received) of the current step
@@ -167,10 +201,12 @@ class SimNode(Node):
         self._refuse_log_at = -math.inf
         self._hint = WiringHint(self.get_logger(), values['peer_hint_after'])
         self._publish_state()
+        self.step_timer = None            # realtime: the wall-clock timer that steps
         if self.mode == 'lockstep':
             self.create_timer(0.02, self._lockstep_watch, clock=self._wall)
         else:
-            self.create_timer(self.dt, self._realtime_tick, clock=self._wall)
+            self.step_timer = self.create_timer(self.dt, self._realtime_tick,
+                                                clock=self._wall)
         self.create_timer(1.0, self._publish_diagnostics, clock=self._wall)
         self.get_logger().info(
             f'sim ready: {self.mode}, scenario {self.scenario_path}, dt {self.dt} s, '
@@ -185,6 +221,8 @@ class SimNode(Node):
                 self.command_timeout = p.value
             elif p.name == 'lockstep_timeout':
                 self.lockstep_timeout = p.value
+            elif p.name == 'held_command_warn_share':
+                self.held_warn_share = p.value
         return SetParametersResult(successful=True)
 
     # -- commands ------------------------------------------------------------
@@ -265,6 +303,9 @@ class SimNode(Node):
         self.world.set_efforts(self._efforts())      # apply_efforts without its array
         self.world.step()
         self.counters['steps'] += 1
+        if not self._fresh:
+            self.counters['held_command_steps'] += 1
+        self._held_steps.add(not self._fresh)
         self._fresh = False
 
     def _lockstep_watch(self):
@@ -436,18 +477,29 @@ class SimNode(Node):
         self._truth_rows = []
         self._truth_pub.publish(self._truth_writer.pack(rows))
 
-    def _publish_diagnostics(self):
+    def diagnostic_status(self):
+        """Return the simulator's DiagnosticStatus: counters, held-command share, level."""
         c = self.counters
         bad = c['refused_non_finite'] + c['refused_length'] + c['lockstep_timeouts']
-        level = DiagnosticStatus.WARN if bad else DiagnosticStatus.OK
+        share, window = self._held_steps.share, self._held_steps.count
+        held = share > self.held_warn_share
+        level = DiagnosticStatus.WARN if bad or held else DiagnosticStatus.OK
         if self.mode == 'lockstep' and not self._started:
             message = 'waiting for a controller'
         else:
             message = f'{self.mode}, t = {self.world.t:.3f} s'
+        if held:
+            message += (f', {share:.1%} of the last {window} steps on a held command '
+                        f'(above held_command_warn_share {self.held_warn_share:g})')
         status = DiagnosticStatus(level=level, name=f'{self.get_name()}: simulator',
                                   message=message, hardware_id=self.get_fully_qualified_name())
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in c.items()]
-        msg = DiagnosticArray(status=[status])
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in c.items()] + [
+            KeyValue(key='held_command_share', value=f'{share:.4f}'),
+            KeyValue(key='held_command_window_steps', value=str(window))]
+        return status
+
+    def _publish_diagnostics(self):
+        msg = DiagnosticArray(status=[self.diagnostic_status()])
         msg.header.stamp = self._clock_msg.clock
         self._diag_pub.publish(msg)
 
