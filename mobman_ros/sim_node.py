@@ -55,6 +55,13 @@ The messages are written and read in the format of the ``wire_format``
 parameter (``mobman_ros.wire``: serialised CDR written in place, or message
 objects). ``clock_period`` thins out ``/clock`` and
 ``ground_truth_batch`` sends several steps of ground truth per message.
+
+For a viewer: ``/robot_description`` (std_msgs/String, transient local) is
+the URDF the world is built from, and ``~/markers``
+(visualization_msgs/MarkerArray, ``mobman_ros.markers.SimMarkers``) draws
+the robot at its simulated pose, the tip, the measured contact force, the
+travelled path and the surface, every ``1 / marker_rate`` s of sim time
+(docs/visuals.md).
 """
 
 import math
@@ -66,12 +73,16 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
 from mobman_control.params import ConfigError
+from mobman_sim.robot_description import generate_urdf
 from mobman_sim.scenario import load_scenario
 from mobman_sim.sensor_faults import FaultError
 from mobman_sim.sensor_faults import FaultInjector
 from mobman_sim.sensor_faults import parse_faults
 from mobman_sim.sensors import read_sensors
 from mobman_sim.share import package_file
+from mobman_sim.visuals import BodyPoses
+from mobman_sim.visuals import contact_force
+from mobman_sim.visuals import ring_radii
 from mobman_sim.world import EFFORT_JOINTS
 from mobman_sim.world import World
 from nav_msgs.msg import Odometry
@@ -79,16 +90,21 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock
 from rclpy.clock import ClockType
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
 
 from .interface import split_stamp
 from .interface import TRUTH_FIELDS
 from .interface import truth_layout
+from .markers import ring_vertices
+from .markers import SimMarkers
 from .parameters import declare_node_parameters
 from .runtime import run_node
 from .wire import Wire
@@ -156,6 +172,7 @@ class SimNode(Node):
         self.held_warn_share = values['held_command_warn_share']
         self._held_steps = HeldSteps(max(1, round(values['held_command_window'] / self.dt)))
         self.add_on_set_parameters_callback(self._on_set)
+        self.robot_description = generate_urdf(self.scenario.robot)
 
         # One wire format for every message (serialised CDR or message objects).
         self.wire = Wire(values['wire_format'])
@@ -174,6 +191,11 @@ class SimNode(Node):
         self.create_subscription(Float64MultiArray, '~/effort_commands', self._on_command,
                                  qos, raw=self.wire.raw)
         self.create_service(Trigger, '~/reset', self._on_reset)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self._description_pub = self.create_publisher(String, '/robot_description', latched)
+        self._description_pub.publish(String(data=self.robot_description))
+        self._start_markers(values['marker_rate'], values['odom_frame'])
 
         self._clock_msg = ClockMsg()      # the sim time of the state being published
         self._clock_sent_ns = None        # the last /clock published
@@ -201,6 +223,7 @@ class SimNode(Node):
         self._refuse_log_at = -math.inf
         self._hint = WiringHint(self.get_logger(), values['peer_hint_after'])
         self._publish_state()
+        self._publish_markers()
         self.step_timer = None            # realtime: the wall-clock timer that steps
         if self.mode == 'lockstep':
             self.create_timer(0.02, self._lockstep_watch, clock=self._wall)
@@ -307,6 +330,9 @@ class SimNode(Node):
             self.counters['held_command_steps'] += 1
         self._held_steps.add(not self._fresh)
         self._fresh = False
+        self._marker_countdown -= 1
+        if self._marker_countdown == 0:
+            self._publish_markers()
 
     def _lockstep_watch(self):
         now = time.monotonic()
@@ -503,6 +529,33 @@ class SimNode(Node):
         msg.header.stamp = self._clock_msg.clock
         self._diag_pub.publish(msg)
 
+    def _start_markers(self, rate, frame):
+        """Build ~/markers (every 1 / (rate dt) steps; never with rate 0)."""
+        self._markers = None
+        self._marker_every = 0
+        self._marker_countdown = -1       # never 0: no markers
+        if rate <= 0.0:
+            return
+        self._bodies = BodyPoses(self.world, self.robot_description)
+        inner, outer = ring_radii(self.scenario.surface)
+        surface = ring_vertices(self.world.surface.sim_height, inner, outer)
+        self._markers = SimMarkers(self._bodies.shapes, frame, surface)
+        self._marker_pub = self.create_publisher(
+            MarkerArray, '~/markers', QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        self._marker_every = max(1, round(1.0 / (rate * self.dt)))
+
+    def _publish_markers(self):
+        """Publish the MarkerArray of the world as it is now; count down to the next."""
+        if self._markers is None:
+            return
+        self._marker_countdown = self._marker_every
+        poses, tip, sensor_quat = self._bodies.read()
+        _, row, _ = self.world.sensor_values()
+        force = contact_force(sensor_quat, row[16:19], self.world.tool_mass,
+                              self.scenario.gravity)
+        self._marker_pub.publish(self._markers.frame_at(
+            self.world.t, poses, tip, force, (row[0], row[1], 0.0)))
+
     def _on_reset(self, request, response):
         self._flush_truth()               # the steps of the run that ends here
         self.world.reset()
@@ -513,6 +566,9 @@ class SimNode(Node):
             self._injected_step = None
         self._waiting = False
         self._publish_state()
+        if self._markers is not None:
+            self._markers.reset()
+            self._publish_markers()
         response.success = True
         response.message = 'world reset to the initial state (t = 0)'
         self.get_logger().info(response.message)
