@@ -85,3 +85,7 @@ controller:
     contact_loss_mode: false
     # project W_hat, omega_hat and c_hat to their bounds, floor the leakage and boundary layer
     adaptive_projection: false
+    # adaptive: the robust adaptive law; computed_torque: the same kinematic and force loops with the inverse dynamics of model_urdf and the known surface surface_initial in place of the adaptive terms (a baseline)
+    law: 'adaptive'
+    # computed_torque: path of the robot's URDF it takes its inertias from; '' when the program that builds the law hands it the URDF itself
+    model_urdf: ''

@@ -179,6 +179,15 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
     Spec('adaptive_projection', 'bool', True,
          description='project W_hat, omega_hat and c_hat to their bounds, floor the '
          'leakage and boundary layer', paper=False),
+    # Which law (docs/baselines.md): the adaptive law, or the exact-model baseline.
+    Spec('law', 'string', 'adaptive', live=False, paper='adaptive',
+         choices=('adaptive', 'computed_torque'),
+         description='adaptive: the robust adaptive law; computed_torque: the same '
+         'kinematic and force loops with the inverse dynamics of model_urdf and the known '
+         'surface surface_initial in place of the adaptive terms (a baseline)'),
+    Spec('model_urdf', 'string', '', live=False,
+         description="computed_torque: path of the robot's URDF it takes its inertias "
+         "from; '' when the program that builds the law hands it the URDF itself"),
 )
 
 #: The default joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3].

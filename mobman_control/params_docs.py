@@ -16,8 +16,10 @@
 What the parameter schema generates: the shipped YAML files and the docs tables.
 
 ``python -m mobman_control.params_docs [ROOT]`` rewrites
-``config/controller.yaml``, ``config/controller_paper.yaml``,
-``config/sim.yaml`` and the parameter tables of ``docs/ros.md`` (between
+``config/controller.yaml``, ``config/controller_paper.yaml``, the two
+baselines' ``config/controller_pd.yaml`` and
+``config/controller_computed_torque.yaml``, ``config/sim.yaml`` and the
+parameter tables of ``docs/ros.md`` (between
 their ``<!-- parameters:NODE -->`` markers) from ``mobman_control.params``;
 tests check that the committed files are what it writes.
 """
@@ -27,10 +29,26 @@ import os
 import re
 import sys
 
+from .controllers import COMPUTED_TORQUE_VALUES
+from .controllers import PD_VALUES
 from .params import LAW_SCHEMA
 from .params import node_schema
 from .params import paper_values
 from .params import to_yaml
+
+_PD_HEADER = """\
+# The PD baseline (docs/baselines.md): the default law with its adaptation off
+# and nothing else changed: no robust adaptive term (c_hat = 0, gamma = 0) and no
+# surface estimator (surface_gain = 0: alpha_hat stays surface_initial).
+# Generated from mobman_control/params.py and mobman_control/controllers.py
+# (python -m mobman_control.params_docs)."""
+_CT_HEADER = """\
+# The computed-torque baseline (docs/baselines.md): the default law's kinematic
+# and force loops with the inverse dynamics of the robot's URDF (model_urdf) and
+# the known surface (surface_initial, the paper's true alpha) in place of the
+# adaptive terms. mobman-experiment hands it the URDF and alpha of its scenario;
+# the controller node needs model_urdf. Generated from mobman_control/params.py
+# and mobman_control/controllers.py (python -m mobman_control.params_docs)."""
 
 _HEADERS = {
     'controller.yaml': '# Gains and options of the default law (every fix on), and the\n'
@@ -41,6 +59,8 @@ _HEADERS = {
                              'gains.\n# K_u1, the saturation width and the surface scaling are '
                              'not in the paper.\n# Generated from mobman_control/params.py '
                              '(python -m mobman_control.params_docs).',
+    'controller_pd.yaml': _PD_HEADER,
+    'controller_computed_torque.yaml': _CT_HEADER,
     'sim.yaml': "# The simulator node's parameters, with their defaults. Generated from\n"
                 '# mobman_control/params.py (python -m mobman_control.params_docs).',
 }
@@ -55,6 +75,12 @@ def shipped_files():
         os.path.join('config', 'controller_paper.yaml'):
             to_yaml(paper_values(), header=_HEADERS['controller_paper.yaml'],
                     node_parameters=False),
+        os.path.join('config', 'controller_pd.yaml'):
+            to_yaml(dict(defaults, **PD_VALUES), header=_HEADERS['controller_pd.yaml'],
+                    node_parameters=False),
+        os.path.join('config', 'controller_computed_torque.yaml'):
+            to_yaml(dict(defaults, **COMPUTED_TORQUE_VALUES),
+                    header=_HEADERS['controller_computed_torque.yaml'], node_parameters=False),
         os.path.join('config', 'sim.yaml'): to_yaml({}, 'sim', header=_HEADERS['sim.yaml']),
     }
 

@@ -26,9 +26,11 @@ import math
 import sys
 import time
 
+from mobman_control.controllers import make_law
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.measurement import from_sensors, MeasurementError
+from mobman_sim.robot_description import generate_urdf
 from mobman_sim.sensor_faults import FaultInjector
 from mobman_sim.sensors import read_sensors
 from mobman_sim.world import World
@@ -85,6 +87,19 @@ class _Progress:
             sys.stderr.write('\n')
 
 
+def build_law(scenario, config, geometry, reference, dt):
+    """
+    Return the controller config.law names (mobman_control.controllers.make_law).
+
+    A baseline that is given the true plant gets it from the scenario: the
+    URDF the world is built from and the surface's alpha.
+    """
+    if config.law == 'computed_torque':
+        return make_law(config, geometry, reference, dt, urdf=generate_urdf(scenario.robot),
+                        surface=scenario.surface.alpha)
+    return make_law(config, geometry, reference, dt)
+
+
 def run(scenario, config, duration=None, record_every=10, progress=False, truth=True,
         faults=None):
     """
@@ -96,7 +111,7 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
     geometry, reference, dt = law_setup(scenario)
     duration = scenario.duration if duration is None else float(duration)
     steps = int(round(duration / dt))
-    law = ForceMotionLaw(config, geometry, reference, dt)
+    law = build_law(scenario, config, geometry, reference, dt)
     rec = Recorder(dt, record_every=record_every,
                    contact_threshold=config.contact_threshold)
     alpha_true = scenario.surface.alpha

@@ -1,0 +1,94 @@
+# The computed-torque baseline (docs/baselines.md): the default law's kinematic
+# and force loops with the inverse dynamics of the robot's URDF (model_urdf) and
+# the known surface (surface_initial, the paper's true alpha) in place of the
+# adaptive terms. mobman-experiment hands it the URDF and alpha of its scenario;
+# the controller node needs model_urdf. Generated from mobman_control/params.py
+# and mobman_control/controllers.py (python -m mobman_control.params_docs).
+controller:
+  ros__parameters:
+    # eta filter rate k0 (1/s) of (28)
+    k0: 5.0
+    # heading error gain k1 of (28)
+    k1: 6.0
+    # chained-form gain k2 of s3 = e3 + k2 e2 u_d1
+    k2: 1.0
+    # chained-form gain k3 on s3 in u2
+    k3: 1.0
+    # K_a: arm position gains on theta1, theta2 (1/s) of (28)
+    k_a: [1.0, 1.0]
+    # K_u1: integral gains on the arm velocity error of (30) (not given in the paper)
+    k_u1: [1.0, 1.0]
+    # K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3
+    k_sigma: [1.0, 1.0, 1.0, 1.0, 1.0]
+    # gamma_i: adaptation rates of c_hat_i in (43)
+    gamma: [0.0, 0.0, 0.0, 0.0, 0.0]
+    # beta_i: weights of the robust terms of (38)
+    beta: [1.0, 1.0, 1.0, 1.0, 1.0]
+    # initial c_hat_i
+    c_hat_initial: [0.0, 0.0, 0.0, 0.0, 0.0]
+    # b_delta1, b_delta2: bounds of the surface-error rate of Assumption 2.4
+    b_delta: [1.0, 1.0]
+    # floor added to rho_i = q_i = 1/(1+t)^2 (boundary layer of the robust term)
+    decay_floor: 0.05
+    # floor added to the leakage h_i = 1/(1+t)^2 of (43)
+    leak_floor: 0.01
+    # K_lambda: force error feedback of (38)
+    k_lambda: 0.5
+    # K_vartheta: rate of the force filter (29) on the arm coordinates
+    k_vartheta: 0.01
+    # integral gain on the force error along the estimated normal (1/s)
+    k_force_integral: 2.0
+    # cutoff (Hz) of a first-order low-pass on the measured contact force; 0 = off
+    force_filter_cutoff: 0.0
+    # force (N) above which the tip counts as in contact
+    contact_threshold: 1.0
+    # time (s) below contact_threshold before the contact-loss mode starts
+    contact_loss_delay: 0.02
+    # speed (m/s) of the tip towards the surface in the contact-loss mode
+    approach_speed: 0.05
+    # gain (N s/m) on the normal speed error in the contact-loss mode
+    approach_gain: 50.0
+    # initial estimate of the surface parameter alpha (W_hat = [a, a])
+    surface_initial: 0.05
+    # rate (1/s) of the normalised force-direction surface estimator
+    surface_gain: 0.0
+    # projection interval of W_hat
+    surface_bounds: [0.001, 0.5]
+    # projection bound of omega_hat of (42)
+    omega_hat_max: 1.0
+    # projection bound of each c_hat_i
+    c_hat_max: 100.0
+    # lower projection bound of each c_hat_i (keeps the robust term alive in long runs)
+    c_hat_min: 0.0
+    # boundary layer of the saturation that replaces sgn(sigma) in (40), Remark 4.2
+    sat_width: 0.05
+    # limits of tau_l, tau_r (N m), tau_1, tau_2 (N m), tau_3 (N)
+    effort_limits: [10.0, 10.0, 20.0, 20.0, 30.0]
+    # bound of eta (rad/s)
+    eta_max: 2.0
+    # bound of the forward speed reference (m/s)
+    speed_max: 2.5
+    # bound of the reference lateral acceleration |v u1| (m/s^2)
+    lateral_accel_max: 3.0
+    # clip efforts to effort_limits (wheels together, keeping their ratio) with anti-windup on every integrator
+    saturate_efforts: true
+    # bound eta, the forward speed and the lateral acceleration of the reference
+    bound_references: true
+    # estimate one alpha for the rotationally symmetric surface (W_hat = [a, a]) instead of the two entries of W_hat separately
+    surface_isotropic: false
+    # estimate the surface from the measured force direction instead of (41)
+    surface_from_force: true
+    # integral action on the force error along the estimated normal
+    force_integral: true
+    # leave the measured-acceleration term out of Y1 (it closes an algebraic loop)
+    drop_measured_acceleration: true
+    # add the surface-error compensation tau_h of (40)
+    use_tau_h: false
+    # out of contact for contact_loss_delay, push with lambda_d alone and brake the approach along the estimated normal to approach_speed
+    contact_loss_mode: true
+    # project W_hat, omega_hat and c_hat to their bounds, floor the leakage and boundary layer
+    adaptive_projection: true
+    # adaptive: the robust adaptive law; computed_torque: the same kinematic and force loops with the inverse dynamics of model_urdf and the known surface surface_initial in place of the adaptive terms (a baseline)
+    law: 'computed_torque'
+    # computed_torque: path of the robot's URDF it takes its inertias from; '' when the program that builds the law hands it the URDF itself
+    model_urdf: ''
