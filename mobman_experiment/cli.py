@@ -57,6 +57,10 @@ def build_parser():
                    help='run the cases of a sweep file (config/sweeps/) and write one table')
     p.add_argument('--jobs', type=int, default=2,
                    help='parallel processes of a sweep or an envelope')
+    p.add_argument('--scheduler', metavar='ADDRESS', default=None,
+                   help='run the cases of a sweep or an envelope on the Dask cluster of this '
+                        'scheduler (tcp://HOST:8786; default $MOBMAN_SCHEDULER, else --jobs '
+                        'local processes)')
     p.add_argument('--envelope', metavar='FILE',
                    help='run the seeded cases of an envelope file (config/envelopes/)')
     p.add_argument('--samples', type=int, default=32,
@@ -81,7 +85,7 @@ def main(argv=None):
                                 controller_path=args.controller,
                                 corners=args.corners != 'none', worst=args.worst,
                                 duration=args.duration, figures=not args.no_figures,
-                                progress=not args.no_progress)
+                                progress=not args.no_progress, scheduler=args.scheduler)
         except (InputError, OSError) as exc:
             return usage_error('mobman-experiment', exc)
         print(text)
@@ -89,7 +93,7 @@ def main(argv=None):
     if args.sweep:
         try:
             text = run_sweep(args.sweep, args.out, args.scenario, args.controller,
-                             jobs=max(1, args.jobs))
+                             jobs=max(1, args.jobs), scheduler=args.scheduler)
         except (InputError, OSError) as exc:
             return usage_error('mobman-experiment', exc)
         print(text)

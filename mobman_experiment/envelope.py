@@ -42,11 +42,10 @@ The cases: N samples of a Latin hypercube over the enabled dimensions
 one-at-a-time corners (:func:`corner_cases`: the nominal, then each dimension
 at its lower and upper bound, or at each other choice, with every other at
 its nominal). Each case is one closed-loop run (mobman_experiment.runner.run)
-in a local process; :func:`classify` judges its metrics.
+in a local process, or on a worker of a Dask cluster (``--scheduler``,
+mobman_experiment.engine); :func:`classify` judges its metrics.
 """
 
-from concurrent.futures import as_completed
-from concurrent.futures import ProcessPoolExecutor
 import copy
 import csv
 import dataclasses
@@ -54,11 +53,13 @@ import json
 import math
 import os
 import sys
+import tempfile
 
 from mobman_control.kinematics import tip_position
 from mobman_control.law_setup import law_setup
 from mobman_control.params import ConfigError
 from mobman_control.params import load_config
+from mobman_control.params import make_config
 from mobman_control.params import SPECS
 from mobman_sim.scenario import scenario_from_dict
 from mobman_sim.scenario import ScenarioError
@@ -67,6 +68,8 @@ from mobman_sim.share import package_file
 import numpy as np
 import yaml
 
+from .engine import JobError
+from .engine import open_engine
 from .envelope_plots import pass_fail_map
 from .envelope_plots import worst_series
 from .inputs import check_duration
@@ -602,15 +605,36 @@ def worst_cases(results, k):
 # ------------------------------------------------------------------ runs
 
 
+def case_job(env, case, overrides, series=False):
+    """
+    Return the job of one case: plain data, all a worker needs.
+
+    (case, overrides, scenario mapping, controller values or the reason they
+    are refused, duration, series). The scenario goes as the file's mapping
+    and the case's overrides, the controller as its checked values (built
+    here from the controller file; rebuilt by make_config on the worker), the
+    faults as their mapping: no path and no object of the package travels,
+    so a worker on another machine needs the same package, not this
+    machine's files.
+    """
+    try:
+        config = load_config(env.controller_path, overrides=dict(overrides['controller']))
+        values = config.as_dict()
+    except Exception as exc:   # noqa: B902 -- an error case, as the run would have said
+        values = f'{type(exc).__name__}: {exc}'
+    return case, overrides, env.scenario_raw, values, env.duration, series
+
+
 def run_one(job):
     """
-    Run one case in this process; return its result (a JSON-ready dict).
+    Run one case in this process (a local one or a cluster's worker); return its result.
 
-    job: (case, overrides, scenario mapping, controller path, duration,
-    folder or None). With a folder, the run's timeseries.csv, metrics.json
-    and figures are written there.
+    job: see :func:`case_job`. The result is a JSON-ready dict; with
+    ``series``, the run's timeseries.csv, metrics.json and figures are
+    written to a temporary folder and come back as ``files`` (name -> bytes)
+    for the caller to write where it wants them.
     """
-    case, over, scenario_raw, controller_path, duration, folder = job
+    case, over, scenario_raw, values, duration, series = job
     result = dict(case, overrides=over)
     ok, why = feasible(case)
     result['feasible_reason'] = why
@@ -618,23 +642,43 @@ def run_one(job):
         result['class'], result['reasons'], result['metrics'] = 'infeasible', [], {}
         return result
     try:
-        scenario = scenario_from_dict(scenario_raw, over['scenario'])
-        config = load_config(controller_path, overrides=dict(over['controller']))
-        res = run(scenario, config, duration=duration,
-                  faults=read_faults(over['faults'] or None))
-        m = res.metrics
-        if folder:
-            os.makedirs(folder, exist_ok=True)
-            write_json(m, os.path.join(folder, 'metrics.json'))
-            res.recorder.save_csv(os.path.join(folder, 'timeseries.csv'))
-            make_figures(res.recorder, folder, effort_limits=res.effort_limits,
-                         title_suffix=f' ({case["id"]})', alpha_true=scenario.surface.alpha)
-        res.recorder.close()
+        if isinstance(values, str):
+            m = {'error': values}
+        else:
+            m = _run_case(case, over, scenario_raw, values, duration, series, result)
     except Exception as exc:   # noqa: B902 -- one bad case must not end the envelope
         m = {'error': f'{type(exc).__name__}: {exc}'}
     result['class'], result['reasons'] = classify(m, (ok, why))
     result['metrics'] = m
     return result
+
+
+def _run_case(case, over, scenario_raw, values, duration, series, result):
+    scenario = scenario_from_dict(scenario_raw, over['scenario'])
+    res = run(scenario, make_config(values), duration=duration,
+              faults=read_faults(over['faults'] or None))
+    m = res.metrics
+    if series:
+        with tempfile.TemporaryDirectory(prefix='mobman-case-') as folder:
+            write_json(m, os.path.join(folder, 'metrics.json'))
+            res.recorder.save_csv(os.path.join(folder, 'timeseries.csv'))
+            make_figures(res.recorder, folder, effort_limits=res.effort_limits,
+                         title_suffix=f' ({case["id"]})', alpha_true=scenario.surface.alpha)
+            result['files'] = {}
+            for name in sorted(os.listdir(folder)):
+                with open(os.path.join(folder, name), 'rb') as f:
+                    result['files'][name] = f.read()
+    res.recorder.close()
+    return m
+
+
+def _failed_job(job, reason):
+    """Return the result of a case whose job raised outside the run (or whose worker died)."""
+    case, over = job[0], job[1]
+    m = {'error': reason}
+    cls, reasons = classify(m)
+    return dict(case, overrides=over, feasible_reason='', reasons=reasons, metrics=m,
+                **{'class': cls})
 
 
 class _Progress:
@@ -658,23 +702,36 @@ class _Progress:
             sys.stderr.write('\n')
 
 
-def run_cases(env, cases, jobs=2, progress=True, folders=None):
-    """Run the cases (in ``jobs`` processes); return their results in the cases' order."""
+def run_cases(env, cases, jobs=2, progress=True, folders=None, engine=None):
+    """
+    Run the cases; return their results in the cases' order.
+
+    engine: a mobman_experiment.engine engine (local processes or a Dask
+    cluster); None: ``jobs`` local processes. With ``folders``, each case's
+    time series, metrics and figures are written to its folder.
+    """
+    if engine is None:
+        with open_engine('', workers=jobs) as local:
+            return run_cases(env, cases, progress=progress, folders=folders, engine=local)
     folders = folders or [None] * len(cases)
-    work = [(case, case_overrides(env, case), env.scenario_raw, env.controller_path,
-             env.duration, folder) for case, folder in zip(cases, folders)]
+    work = [case_job(env, case, case_overrides(env, case), series=folder is not None)
+            for case, folder in zip(cases, folders)]
     bar = _Progress(len(work), progress)
     results = [None] * len(work)
-    if jobs > 1 and len(work) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {pool.submit(run_one, w): i for i, w in enumerate(work)}
-            for f in as_completed(futures):
-                results[futures[f]] = f.result()
-                bar.update(results[futures[f]])
-    else:
-        for i, w in enumerate(work):
-            results[i] = run_one(w)
-            bar.update(results[i])
+
+    def done(i, out):
+        if isinstance(out, JobError):
+            out = _failed_job(work[i], out.reason)
+        files = out.pop('files', None)
+        if folders[i] and files:
+            os.makedirs(folders[i], exist_ok=True)
+            for name, data in files.items():
+                with open(os.path.join(folders[i], name), 'wb') as f:
+                    f.write(data)
+        results[i] = out
+        bar.update(out)
+
+    engine.run_all(run_one, work, progress=done)
     bar.close()
     return results
 
@@ -773,14 +830,14 @@ def _summary_line(name, s):
             f'{s["errors"]} errors; pass rate {rate}')
 
 
-def _rerun_worst(env, results, out, k, jobs):
+def _rerun_worst(env, results, out, k, engine):
     """Run the k worst cases again, recording their time series; return [(id, identical)]."""
     ids = worst_cases(results, k)
     by_id = {r['id']: r for r in results}
     cases = [{key: by_id[i][key] for key in ('id', 'kind', 'label', 'moved', 'values', 'seed')
               if key in by_id[i]} for i in ids]
     folders = [os.path.join(out, 'worst', i) for i in ids]
-    again = run_cases(env, cases, jobs=jobs, progress=False, folders=folders)
+    again = run_cases(env, cases, progress=False, folders=folders, engine=engine)
     checked = []
     for i, r in zip(ids, again):
         a = {key: v for key, v in by_id[i]['metrics'].items() if key not in _WALL}
@@ -794,14 +851,17 @@ _WALL = ('wall_seconds', 'real_time_factor')
 
 def run_envelope(path, out, samples, seed=0, jobs=2, scenario_path=None,
                  controller_path=None, corners=True, worst=3, duration=None, figures=True,
-                 progress=True):
+                 progress=True, scheduler=None):
     """
     Run an envelope; write envelope.json, envelope.md, cases.csv and the figures to out.
 
     samples: the number of Latin-hypercube cases; corners: also run the
     nominal and the one-at-a-time corners (counted apart); worst: how many
     of the worst runs to run again with their time series (out/worst/ID/);
-    duration: overrides the file's. Returns the text printed by the command.
+    duration: overrides the file's; scheduler: the address of a Dask
+    scheduler to run the cases on (None: $MOBMAN_SCHEDULER, else ``jobs``
+    local processes; see mobman_experiment.engine). Returns the text printed
+    by the command.
     """
     env = load_envelope(path, scenario_path, controller_path)
     if duration is not None:
@@ -810,8 +870,11 @@ def run_envelope(path, out, samples, seed=0, jobs=2, scenario_path=None,
         raise EnvelopeError(f'worst: expected a whole number >= 0, got {worst!r}')
     lhs = lhs_cases(env, samples, seed)
     extra = corner_cases(env) if corners else []
-    os.makedirs(out, exist_ok=True)
-    results = run_cases(env, lhs + extra, jobs=max(1, jobs), progress=progress)
+    with open_engine(scheduler, workers=max(1, jobs)) as engine:
+        os.makedirs(out, exist_ok=True)
+        results = run_cases(env, lhs + extra, progress=progress, engine=engine)
+        worst_runs = _rerun_worst(env, results, out, worst, engine) if worst else []
+        where = engine.describe()
     lhs_res, corner_res = results[:len(lhs)], results[len(lhs):]
     doc = dict(summary(lhs_res))
     doc.update({'samples': samples, 'seed': seed, 'duration': env.duration,
@@ -824,7 +887,8 @@ def run_envelope(path, out, samples, seed=0, jobs=2, scenario_path=None,
                 'criteria': [{'name': n, 'metric': m, 'op': op, 'threshold': t}
                              for n, m, op, t in CRITERIA],
                 'feasibility_check': 'placeholder: every case counts as feasible'})
-    doc['worst'] = _rerun_worst(env, results, out, worst, jobs) if worst else []
+    doc['engine'] = where
+    doc['worst'] = worst_runs
     doc['results'] = results
     with open(os.path.join(out, 'envelope.json'), 'w', encoding='utf-8') as f:
         json.dump(to_jsonable(copy.deepcopy(doc)), f, indent=1)

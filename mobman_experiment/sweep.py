@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-A set of runs in parallel processes, one table: ``mobman-experiment --sweep FILE``.
+A set of runs, one table: ``mobman-experiment --sweep FILE [--scheduler ADDRESS]``.
 
 The file (YAML) lists cases; each may name a controller file, controller or
 scenario overrides (``set``, the same KEY=VALUE forms as --set) and faults
@@ -28,20 +28,26 @@ scenario overrides (``set``, the same KEY=VALUE forms as --set) and faults
         set: [robot.link3_mass=0.75]
 
 Every case's metrics.json goes to OUT/<case>/; the table to OUT/sweep.md and
-OUT/sweep.json.
+OUT/sweep.json. The cases run in ``--jobs`` local processes, or on the workers
+of a Dask cluster with ``--scheduler`` (mobman_experiment.engine).
 """
 
-from concurrent.futures import ProcessPoolExecutor
 import json
 import math
 import os
 
+from mobman_control.params import make_config
+from mobman_sim.scenario import scenario_from_dict
 from mobman_sim.share import package_file
 import yaml
 
+from .engine import JobError
+from .engine import open_engine
 from .inputs import check_duration
 from .inputs import InputError
 from .inputs import load_inputs
+from .inputs import read_faults
+from .inputs import split_overrides
 from .metrics import write_json
 from .runner import run
 
@@ -127,20 +133,38 @@ def case_folder(out, name):
     return os.path.join(out, safe)
 
 
+def case_job(case, duration, scenario_raw, scenario_path, controller_path):
+    """
+    Return the job of one case: plain data, all a worker needs.
+
+    (name, scenario mapping, scenario overrides, controller values, faults
+    mapping, duration, extras): checked here (the case's inputs are built),
+    so no path and no object of the package travels; the worker rebuilds the
+    scenario (scenario_from_dict) and the controller (make_config).
+    """
+    name = case['name']
+    inputs = _case_inputs(case, name, scenario_path, controller_path)
+    _, s_over = split_overrides(_sets(case, name))
+    extras = {'set': list(_sets(case, name)), 'faults': case.get('faults') or {}}
+    return (name, scenario_raw, s_over, inputs.config.as_dict(), case.get('faults'),
+            case.get('duration', duration), extras)
+
+
 def run_case(job):
-    """Run one case in this process; return (name, metrics)."""
-    case, duration, out, scenario_path, controller_path = job
-    inputs = _case_inputs(case, case['name'], scenario_path, controller_path)
-    m = run(inputs.scenario, inputs.config, duration=case.get('duration', duration),
-            faults=inputs.faults).metrics
-    m['set'] = list(_sets(case, case['name']))
-    m['faults'] = case.get('faults') or {}
+    """Run one case in this process (a local one or a cluster's worker); return (name, metrics)."""
+    name, scenario_raw, s_over, values, faults, duration, extras = job
+    scenario = scenario_from_dict(scenario_raw, s_over)
+    m = run(scenario, make_config(values), duration=duration, faults=read_faults(faults)).metrics
+    m.update(extras)
     m['safe'] = is_safe(m)
     m['converged'] = has_converged(m)
-    folder = case_folder(out, case['name'])
-    os.makedirs(folder, exist_ok=True)
-    write_json(m, os.path.join(folder, 'metrics.json'))
-    return case['name'], m
+    return name, m
+
+
+def _failed_case(job, reason):
+    """Return (name, metrics) of a case that raised: its error, neither safe nor converged."""
+    name, extras = job[0], job[-1]
+    return name, dict(extras, error=reason, safe=False, converged=False)
 
 
 def is_safe(m):
@@ -181,20 +205,35 @@ def table(results):
     lines = ['| case | ' + ' | '.join(h for _, h in COLUMNS) + ' |',
              '|---' * (len(COLUMNS) + 1) + '|']
     for name, m in results:
-        lines.append(f'| {name} | ' + ' | '.join(_cell(m.get(k)) for k, _ in COLUMNS) + ' |')
+        label = f'{name} (error: {m["error"]})' if m.get('error') else name
+        lines.append(f'| {label} | ' + ' | '.join(_cell(m.get(k)) for k, _ in COLUMNS) + ' |')
     return '\n'.join(lines)
 
 
-def run_sweep(path, out, scenario_path, controller_path, jobs=2):
-    """Run every case of a sweep file; write and return the table."""
+def run_sweep(path, out, scenario_path, controller_path, jobs=2, scheduler=None):
+    """
+    Run every case of a sweep file; write and return the table.
+
+    scheduler: the address of a Dask scheduler to run the cases on (None:
+    $MOBMAN_SCHEDULER, else ``jobs`` local processes; see
+    mobman_experiment.engine). A case that raises is kept with its
+    ``error``; every case's metrics.json is written here, not on a worker.
+    """
     duration, cases = load_sweep(path, scenario_path, controller_path)
-    work = [(c, duration, out, scenario_path, controller_path) for c in cases]
+    scenario_path = scenario_path or package_file('config', 'scenarios', 'paper.yaml')
+    controller_path = controller_path or package_file('config', 'controller.yaml')
+    with open(scenario_path, encoding='utf-8') as f:
+        scenario_raw = yaml.safe_load(f)
+    work = [case_job(c, duration, scenario_raw, scenario_path, controller_path) for c in cases]
+    with open_engine(scheduler, workers=max(1, jobs)) as engine:
+        results = engine.run_all(run_case, work)
+    results = [_failed_case(w, r.reason) if isinstance(r, JobError) else r
+               for w, r in zip(work, results)]
     os.makedirs(out, exist_ok=True)
-    if jobs > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            results = list(pool.map(run_case, work))
-    else:
-        results = [run_case(w) for w in work]
+    for name, m in results:
+        folder = case_folder(out, name)
+        os.makedirs(folder, exist_ok=True)
+        write_json(m, os.path.join(folder, 'metrics.json'))
     text = table(results)
     with open(os.path.join(out, 'sweep.md'), 'w', encoding='utf-8') as f:
         f.write(text + '\n')
