@@ -31,6 +31,8 @@ setup(
             glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/config/sweeps', glob('config/sweeps/*.yaml')),
         ('share/' + package_name + '/config/envelopes', glob('config/envelopes/*.yaml')),
+        ('share/' + package_name + '/config/rviz', glob('config/rviz/*.rviz')),
+        ('share/' + package_name + '/config/foxglove', glob('config/foxglove/*.json')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/urdf', glob('urdf/*.urdf')),
     ],

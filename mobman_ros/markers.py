@@ -47,12 +47,15 @@ from visualization_msgs.msg import MarkerArray
 #: Marker type of each mobman_sim.visuals.Shape kind.
 SHAPE_TYPES = {'box': Marker.CUBE, 'cylinder': Marker.CYLINDER, 'sphere': Marker.SPHERE}
 
-#: Points of one line strip of the travelled path (a new one starts when it is full).
-PATH_CHUNK = 200
-#: Line strips of the path kept (older ones are deleted): 40 x 200 points.
+#: Points of one line strip of the travelled path (a new one starts when it is full):
+#: the strip being drawn is sent with every frame, so it is kept short.
+PATH_CHUNK = 50
+#: Line strips of the path kept (older ones are deleted): 40 x 50 points, 40 m.
 PATH_CHUNKS = 40
 #: The path gets a new point when the axle centre has moved this far (m).
-PATH_SPACING = 0.01
+PATH_SPACING = 0.02
+#: Sim seconds between two sends of the surface and the finished strips of the path.
+REFRESH = 5.0
 #: Length of the force arrow per newton (m/N): the paper's 10 N is 0.2 m.
 FORCE_SCALE = 0.02
 
@@ -246,7 +249,7 @@ class SimMarkers:
     The markers are built once and their poses changed in place.
     """
 
-    def __init__(self, shapes, frame, surface=(), refresh=1.0, tip_diameter=0.05):
+    def __init__(self, shapes, frame, surface=(), refresh=REFRESH, tip_diameter=0.05):
         """Build the markers of the shapes, the tip, the force arrow and the surface."""
         self.frame = frame
         self.refresh = float(refresh)
