@@ -75,7 +75,7 @@ def test_executables_are_where_ros2_run_looks(install):
 
 
 def test_share_holds_package_xml_config_and_launch(install):
-    """package.xml, the parameter files, the paper scenario, the viewers' configs, the launch file."""
+    """package.xml, the parameter files, the paper scenario, the viewer configs, the launch."""
     share = install / 'mobman' / 'share' / 'mobman'
     for rel in ('package.xml', 'config/controller.yaml', 'config/sim.yaml',
                 'config/scenarios/paper.yaml', 'config/rviz/mobman.rviz',
