@@ -39,6 +39,9 @@ STATE_FIELDS = (
     'tau_l', 'tau_r', 'tau_1', 'tau_2', 'tau_3',
 )
 
+#: The index of each field in a row of ~/state: ``data[STATE_INDEX['lambda_h']]``.
+STATE_INDEX = {name: i for i, name in enumerate(STATE_FIELDS)}
+
 #: Fields of one row of ~/ground_truth (the simulator).
 TRUTH_FIELDS = ('t', 'normal_force', 'in_contact', 'tilt', 'alpha')
 
@@ -79,3 +82,16 @@ def stamp_seconds(ns):
 def split_stamp(t):
     """Return sim time ``t`` (s) as (sec, nanosec), rounded to the nanosecond."""
     return divmod(int(round(t * 1e9)), 1_000_000_000)
+
+
+def state_key_values(row, prefix='state.'):
+    """
+    Return one row of ~/state as (key, value text) pairs: ``state.<field>``, 6 digits.
+
+    The form a terminal reads without knowing the layout (``ros2 topic echo
+    /diagnostics``, rqt_robot_monitor): the controller's diagnostics can
+    carry its last row this way. Raises ValueError for a row of the wrong length.
+    """
+    if len(row) != len(STATE_FIELDS):
+        raise ValueError(f'a row of ~/state has {len(STATE_FIELDS)} values, got {len(row)}')
+    return [(prefix + name, f'{float(v):.6g}') for name, v in zip(STATE_FIELDS, row)]

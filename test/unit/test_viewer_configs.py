@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The shipped RViz config and Foxglove layout name the topics and fields the nodes have."""
+"""The shipped RViz config and Foxglove layout, and the readable form of ~/state."""
 
 import json
 import os
@@ -20,6 +20,9 @@ import re
 
 from mobman_control.params import node_schema
 from mobman_ros.interface import STATE_FIELDS
+from mobman_ros.interface import STATE_INDEX
+from mobman_ros.interface import state_key_values
+import pytest
 from repo_paths import ROOT
 import yaml
 
@@ -62,3 +65,13 @@ def test_foxglove_plots_name_the_state_fields_they_index():
     assert plotted >= 8
     text = json.dumps(layout['layout'])
     assert all(name in text for name in panels)         # every panel is in the layout
+
+
+def test_state_key_values_name_every_field_of_a_row():
+    row = [float(i) + 0.5 for i in range(len(STATE_FIELDS))]
+    pairs = state_key_values(row)
+    assert [k for k, _ in pairs] == ['state.' + f for f in STATE_FIELDS]
+    assert dict(pairs)['state.lambda_h'] == f'{row[STATE_INDEX["lambda_h"]]:.6g}' == '12.5'
+    assert max(len(k) + len(v) for k, v in pairs) < 128     # nothing for echo to cut
+    with pytest.raises(ValueError, match='33 values, got 2'):
+        state_key_values([1.0, 2.0])
