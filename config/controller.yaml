@@ -16,6 +16,12 @@ controller:
     k_a: [1.0, 1.0]
     # K_u1: integral gains on the arm velocity error of (30) (not given in the paper)
     k_u1: [1.0, 1.0]
+    # pose tracker: gain (1/s) on the forward position error
+    k_x: 2.0
+    # pose tracker: gain (1/m^2) on the lateral position error, times v_d
+    k_y: 8.0
+    # pose tracker: gain (1/s) on the heading error
+    k_theta: 4.0
     # K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3
     k_sigma: [1.0, 1.0, 1.0, 1.0, 1.0]
     # gamma_i: adaptation rates of c_hat_i in (43)
@@ -106,14 +112,42 @@ controller:
     robot.tool_length: 0.1
     # mass of the tool beyond the force sensor (kg): its weight is taken out of the reading
     robot.tool_mass: 0.05
-    # centre of the desired circle, x (m, odom frame)
+    # the desired path of the axle centre (docs/tasks.md: which desired.* keys each kind reads)
+    desired.path: 'circle'
+    # circle, ellipse, lemniscate: centre, x (m, odom frame)
     desired.center_x: 0.0
-    # centre of the desired circle, y (m, odom frame)
+    # circle, ellipse, lemniscate: centre, y (m, odom frame)
     desired.center_y: 0.0
-    # radius of the desired circle of the axle centre (m)
+    # circle: radius of the desired circle of the axle centre (m)
     desired.radius: 2.0
-    # angular rate of the desired circle (rad/s); not 0
+    # circle, ellipse, lemniscate: angular rate (rad/s) of the path parameter; not 0; < 0 clockwise
     desired.rate: 1.0
+    # ellipse: semi-axis along x; lemniscate: half width (m)
+    desired.a: 2.0
+    # ellipse: semi-axis along y (m)
+    desired.b: 1.0
+    # line: start, x (m)
+    desired.start_x: 0.0
+    # line: start, y (m)
+    desired.start_y: 0.0
+    # line: heading theta (rad); the base moves along (-sin, cos) of it
+    desired.heading: 0.0
+    # line: length (m)
+    desired.length: 4.0
+    # waypoints: x0, y0, x1, y1, ... (m, odom frame; at least two points)
+    desired.points: [0.0, 0.0, 2.0, 0.0]
+    # line, waypoints: top forward speed (m/s)
+    desired.speed: 0.5
+    # line, waypoints: largest forward acceleration (m/s^2)
+    desired.accel: 0.5
+    # waypoints: largest lateral acceleration (m/s^2); 0 = desired.accel
+    desired.lateral_accel: 0.0
+    # waypoints: largest yaw rate (rad/s); 0 = no bound
+    desired.yaw_rate: 0.0
+    # base loop: chained (the paper (28): needs a path that keeps turning), unicycle (a pose tracker, beyond the paper) or auto (chained when the yaw rate u_d1 of the path stays at or above desired.tracker_min_yaw_rate in size)
+    desired.tracker: 'auto'
+    # auto: the smallest size of u_d1 (rad/s) over the path for the chained loop
+    desired.tracker_min_yaw_rate: 0.2
     # desired theta1 of the arm (rad)
     desired.theta1: 1.5707963267948966
     # desired theta2 of the arm (rad)
@@ -122,6 +156,12 @@ controller:
     desired.force: 10.0
     # rate (N/s) at which lambda_d moves to a new desired.force; 0 steps at once
     desired.force_ramp: 5.0
+    # the surface the law assumes, of unknown parameters W: paraboloid (about surface.center_*) or plane (unknown tilt and height)
+    surface.model: 'paraboloid'
+    # paraboloid: the centre of the surface, x (m, odom frame)
+    surface.center_x: 0.0
+    # paraboloid: the centre of the surface, y (m, odom frame)
+    surface.center_y: 0.0
     # the control period dt (s) the law assumes for its first step; later steps use the measured time between states (at most 10 dt)
     control_period: 0.001
     # joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: commands are published in this order, joint states are matched by these names

@@ -15,6 +15,12 @@ controller:
     k_a: [1.0, 1.0]
     # K_u1: integral gains on the arm velocity error of (30) (not given in the paper)
     k_u1: [1.0, 1.0]
+    # pose tracker: gain (1/s) on the forward position error
+    k_x: 2.0
+    # pose tracker: gain (1/m^2) on the lateral position error, times v_d
+    k_y: 8.0
+    # pose tracker: gain (1/s) on the heading error
+    k_theta: 4.0
     # K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3
     k_sigma: [1.0, 1.0, 1.0, 1.0, 1.0]
     # gamma_i: adaptation rates of c_hat_i in (43)

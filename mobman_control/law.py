@@ -25,7 +25,6 @@ parameter is used anywhere.
 """
 
 from dataclasses import dataclass
-import math
 from operator import attrgetter
 import struct
 
@@ -39,21 +38,7 @@ from .law_terms import (chained_errors, clip, control_efforts, estimated_constra
                         surface_rate_from_force)
 from .measurement import MeasurementError
 from .params import Config
-
-
-@dataclass(frozen=True)
-class Reference:
-    """The desired motion and force: a circle of the axle centre, arm pose, lambda_d."""
-
-    radius: float = 2.0       # x_d = R cos(w t), y_d = R sin(w t)
-    rate: float = 1.0         # w (rad/s); theta_d = w t
-    theta1: float = 0.5 * math.pi
-    theta2: float = 0.5 * math.pi
-    force: float = 10.0       # lambda_d (N)
-
-    def zeta(self, t):
-        """zeta_d and u_d = (u_d1, u_d2) of the chained form on the circle."""
-        return (self.rate * t, self.radius, 0.0), (self.rate, 0.0)
+from .reference import Reference
 
 
 @dataclass
@@ -207,6 +192,18 @@ class ForceMotionLaw:
     def config(self, config):
         self._config = config
         self._p = _Gains(config)
+        self._w_bounds = self._reference.surface.bounds(*config.surface_bounds)
+
+    @property
+    def reference(self):
+        """Return the task tracked: path, arm pose, lambda_d, surface model, base loop."""
+        return self._reference
+
+    @reference.setter
+    def reference(self, reference):
+        self._reference = reference
+        if hasattr(self, '_p'):
+            self._w_bounds = reference.surface.bounds(*self._p.surface_bounds)
 
     def set_config(self, config: Config):
         """Take new gains at the next step; states are kept."""
@@ -258,9 +255,9 @@ class ForceMotionLaw:
         w1, w2 = st.w_hat.tolist()
         (c, s, zeta2, z3, u, e, e_arm, a11, s3, eta_dot, u_t, u_r, r,              # (28), (39)
          u_r_dot) = chained_errors(q, q_dot, t, ref, st.eta, mu, p)
-        (cx, cy, jz, grad_norm, n, j2, l_row, jcal, l_dot,                     # (16)-(20)
+        (sx, sy, jz, grad_norm, n, j2, l_row, jcal, l_dot,                     # (16)-(20)
          jcal_dot) = estimated_constraint(q, c, s, zeta2, w1, w2, st.l_row_prev,
-                                          st.jcal4_prev, h, g)
+                                          st.jcal4_prev, h, g, ref.surface)
         st.l_row_prev, st.jcal4_prev = l_row, jcal
         lam, e_lam, in_contact, e_f, vt_dot = force_terms(f, n, j2, vt, ref.force, p)  # (29)
         sigma, v, v_dot4, sig_norm = hybrid_signals(r, u_r, u_r_dot, l_row, l_dot, vt,
@@ -271,11 +268,11 @@ class ForceMotionLaw:
         if not p.drop_measured_acceleration:
             st.q_dot_prev = q_dot
         omega_hat_dot, tau_h = surface_compensation(                              # (40), (42)
-            cx, cy, jz, n, e_f, sigma, sig_norm, e_lam, st.omega_hat, p)
-        w_hat_dot = (surface_rate_from_force(cx, cy, grad_norm, n, lam, e_f, in_contact,
+            sx, sy, jz, n, e_f, sigma, sig_norm, e_lam, st.omega_hat, p)
+        w_hat_dot = (surface_rate_from_force(sx, sy, grad_norm, n, lam, e_f, in_contact,
                                              p.surface_gain, p.surface_isotropic)
                      if p.surface_from_force else
-                     surface_rate_41(cx, cy, jz, grad_norm, lam, sigma))       # or (41)
+                     surface_rate_41(sx, sy, jz, grad_norm, lam, sigma))       # or (41)
         tau_unsat, st.out_of_contact, approaching = control_efforts(                # (38)
             sigma, weight, a11, s3, j2, u, e_lam, st.force_integral, in_contact,
             st.out_of_contact, h, tau_h, zeta2, ref.force, g, p)
@@ -286,7 +283,7 @@ class ForceMotionLaw:
             approaching, arm_sat, tau_unsat[4], p)
         c_hat, w1, w2, omega_hat = integrate_estimates(
             h, c_hat, c_hat_dot, leak, w1, w2, w_hat_dot, st.omega_hat, omega_hat_dot,
-            wheel_sat or arm_sat, p)
+            wheel_sat or arm_sat, self._w_bounds, p)
         st.advance(eta, mu, vt, force_integral, c_hat, w1, w2, omega_hat)
         self._record(e, e_arm, w1, w2, c_hat, tau_unsat, u, v, sigma, eta, lam, e_lam,
                      omega_hat, sig_norm, in_contact, approaching, wheel_sat or arm_sat)

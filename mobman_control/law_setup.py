@@ -16,31 +16,73 @@
 What the law knows of its robot and task: lengths, the desired motion, the period.
 
 The controller knows the robot's lengths and the tool's mass (what its
-designer knows), the desired motion and force, and the control period; it
-knows no inertia. These are the controller's read-only parameters
-``robot.*``, ``desired.*`` and ``control_period`` (mobman_control.params,
-scope ``controller``), named as the keys of a scenario file.
+designer knows), the desired motion and force, the kind of surface (not its
+shape) and the control period; it knows no inertia. These are the
+controller's read-only parameters ``robot.*``, ``desired.*``, ``surface.*``
+and ``control_period`` (mobman_control.params, scope ``controller``), named
+as the keys of a scenario file.
 :func:`controller_values` reads them from any object shaped like
 mobman_sim's Scenario, without importing the simulator, so the in-process
 runner and the demo hand the law and the controller node the very numbers
 the simulator is built from.
 """
 
-import math
-
 from .kinematics import Geometry
-from .law import Reference
+from .params import check_value
+from .params import ConfigError
+from .params import TASK_SCHEMA
+from .paths import KINDS
+from .paths import path_from_dict
+from .paths import PathError
+from .reference import choose_tracker
+from .reference import Reference
+from .reference import TaskError
+from .surface_models import surface_model
 
 #: Controller parameter -> (scenario section, field), as the scenario file names them.
 ROBOT = ('wheel_radius', 'half_axle', 'arm_offset', 'l1', 'l2', 'arm_base_height',
          'tool_length', 'tool_mass')
-DESIRED = ('center_x', 'center_y', 'radius', 'rate', 'theta1', 'theta2', 'force')
+#: The task's entries of the schema (desired.*, surface.*; the live ramp of lambda_d is
+#: the node's, not the task's).
+_TASK = {s.name: s for s in TASK_SCHEMA if s.name.startswith(('desired.', 'surface.'))
+         and s.name != 'desired.force_ramp'}
+#: What the controller knows of the scenario's surface: its model and centre, not its shape.
+SURFACE = ('center_x', 'center_y')
+
+
+def _task_defaults():
+    """Return the schema's defaults of every desired.* and surface.* entry."""
+    return {name: spec.default for name, spec in _TASK.items()}
+
+
+def desired_values(desired):
+    """
+    Return the controller's desired.* values from a scenario's desired section (a mapping).
+
+    Every key of the section is a desired.* parameter (points may be a list of
+    [x, y] pairs, as a YAML file writes them, or flat); the rest take the
+    schema's defaults. Raises ConfigError naming desired.<key>.
+    """
+    values = {k: v for k, v in _task_defaults().items() if k.startswith('desired.')}
+    for key, value in dict(desired).items():
+        name = f'desired.{key}'
+        if name not in _TASK:
+            raise ConfigError(f'{name}: unknown key')
+        if key == 'points' and isinstance(value, (list, tuple)) and \
+                all(isinstance(p, (list, tuple)) for p in value):
+            value = [float(c) for p in value for c in p] if all(len(p) == 2 for p in value) \
+                else value
+        values[name] = check_value(_TASK[name], value)
+    return values
 
 
 def controller_values(scenario):
-    """Return the controller's robot.*, desired.* and control_period values of a scenario."""
+    """Return the controller's robot.*, desired.*, surface.* and control_period of a scenario."""
     values = {f'robot.{k}': float(getattr(scenario.robot, k)) for k in ROBOT}
-    values.update({f'desired.{k}': float(getattr(scenario.desired, k)) for k in DESIRED})
+    values.update(desired_values(scenario.desired))
+    surface = scenario.surface
+    values['surface.model'] = 'plane' if surface.shape == 'plane' else 'paraboloid'
+    values.update({f'surface.{k}': float(getattr(surface, k)) for k in SURFACE})
     values['control_period'] = float(scenario.dt)
     return values
 
@@ -52,30 +94,57 @@ def ramp(current, target, rate, h):
     return current + rate * h if target > current else current - rate * h
 
 
+def path_of(values):
+    """
+    Return the Path of the desired.* values (the keys of desired.path's kind).
+
+    Raises PathError naming desired.<key> for a value the path refuses.
+    """
+    kind = values['desired.path']
+    mapping = {'kind': kind}
+    for key in KINDS[kind][1] + tuple(KINDS[kind][2]):
+        value = values[f'desired.{key}']
+        if key == 'points':
+            if len(value) % 2:
+                raise PathError('desired.points: expected x, y pairs (an even count), got '
+                                f'{len(value)} values')
+            value = [value[i:i + 2] for i in range(0, len(value), 2)]
+        elif key in ('lateral_accel', 'yaw_rate') and value == 0.0:
+            value = None                          # 0: the default (accel, no bound)
+        mapping[key] = value
+    try:
+        return path_from_dict(mapping)
+    except PathError as exc:
+        raise PathError(f'desired.{exc}') from None
+
+
 def law_from_values(values):
     """
     Return (Geometry, Reference, dt) of the law from the controller's parameter values.
 
-    Raises ValueError naming the key for a task this law cannot track: a
-    circle away from the origin, or one that does not turn (desired.rate 0:
-    the chained form's reference needs u_d1 != 0).
+    Raises ValueError (PathError, TaskError) naming the key for a task this
+    law cannot track: a path its kind refuses, or the chained loop asked
+    for a path that stops turning.
     """
-    if values['desired.center_x'] != 0.0 or values['desired.center_y'] != 0.0:
-        raise ValueError('desired.center_x, desired.center_y: the law tracks a circle about '
-                         'the origin; both must be 0')
-    if not (math.isfinite(values['desired.rate']) and values['desired.rate'] != 0.0):
-        raise ValueError(f'desired.rate: {values["desired.rate"]!r}: the chained-form law '
-                         'needs a turning reference (a rate that is not 0)')
     r = {k: values[f'robot.{k}'] for k in ROBOT}
-    d = {k: values[f'desired.{k}'] for k in DESIRED}
+    path = path_of(values)
+    tracker = choose_tracker(values['desired.tracker'], path,
+                             values['desired.tracker_min_yaw_rate'])
     geometry = Geometry(d=r['arm_offset'], l=r['half_axle'], r=r['wheel_radius'],
                         l1=r['l1'], l2=r['l2'], arm_base_height=r['arm_base_height'],
                         tip_length=r['tool_length'], tool_mass=r['tool_mass'])
-    reference = Reference(radius=d['radius'], rate=d['rate'], theta1=d['theta1'],
-                          theta2=d['theta2'], force=d['force'])
+    surface = surface_model(values['surface.model'], values['surface.center_x'],
+                            values['surface.center_y'])
+    reference = Reference(path=path, theta1=values['desired.theta1'],
+                          theta2=values['desired.theta2'], force=values['desired.force'],
+                          surface=surface, tracker=tracker)
     return geometry, reference, float(values['control_period'])
 
 
 def law_setup(scenario):
     """Return (Geometry, Reference, dt) of the law for a scenario (through its values)."""
     return law_from_values(controller_values(scenario))
+
+
+__all__ = ['ConfigError', 'PathError', 'TaskError', 'controller_values', 'desired_values',
+           'law_from_values', 'law_setup', 'path_of', 'ramp']

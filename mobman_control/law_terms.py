@@ -35,6 +35,8 @@ import math
 
 from . import kinematics as kin
 from .chained import base_terms
+from .chained import pose_tracker_terms
+from .kinematics import wrap_angle
 
 _TWO_PI = 2.0 * math.pi
 
@@ -82,26 +84,32 @@ def chained_errors(q, q_dot, t, ref, eta, mu, p):
     """
     Evaluate the chained form (6)-(8) and the errors and references of (28), (30), (39).
 
-    q, q_dot: the measured state (6 each); ref: the desired motion
-    (ref.zeta(t) gives zeta_d and u_d, ref.theta1, ref.theta2 the arm pose);
-    eta: the filter of (28); mu: the integral of u~ (4). Return
-    (c, s, zeta2, zeta3, u, e, e_arm, a11, s3, eta_dot, u_t, u_r, r, u_r_dot):
-    cos and sin of theta, zeta2 and zeta3 of (6), u of (7), the errors
-    e = zeta - zeta_d (heading wrapped) and e_arm = q_a1 - q_a1d, A1 = (a11, s3)
-    of (39), eta_dot, and the 4-tuples u~ = u^1 - u_d^1, u_r and r of (30)
-    and the rate of u_r, analytic from the measured velocities.
+    q, q_dot: the measured state (6 each); ref: the task (a Reference:
+    ref.path gives q_d and the chained reference about ref.path.origin,
+    ref.tracker the base loop, ref.theta1, ref.theta2 the arm pose); eta: the
+    filter of (28); mu: the integral of u~ (4). Return (c, s, zeta2, zeta3,
+    u, e, e_arm, a11, a12, eta_dot, u_t, u_r, r, u_r_dot): cos and sin of
+    theta, zeta2 and zeta3 of (6) about the path's origin, u of (7), the
+    errors e = zeta - zeta_d (heading wrapped) and e_arm = q_a1 - q_a1d, the
+    base loop's A1 = (a11, a12) ((39): a12 = s3), eta_dot, and the 4-tuples
+    u~ = u^1 - u_d^1, u_r and r of (30) and the rate of u_r, analytic from
+    the measured velocities.
     """
     x, y, th, th1, th2, _ = q
     dx, dy, dth, dth1, dth2, dth3 = q_dot
+    ox, oy = ref.path.origin
+    xo, yo = x - ox, y - oy                                            # about the origin
     c, s = math.cos(th), math.sin(th)
-    zeta2 = x * c + y * s                                              # zeta = T11 q_v (6)
-    z3 = -x * s + y * c
+    zeta2 = xo * c + yo * s                                            # zeta = T11 q_v (6)
+    z3 = -xo * s + yo * c
     u0 = dth                                                           # u of (7)
     u1 = (-s * dx + c * dy) - zeta2 * dth
-    zeta_d, (ud1, ud2) = ref.zeta(t)
-    k2, k3 = p.k2, p.k3
-    e1, e2, e3, s3, a11, eta_dot, u1r, u2r = base_terms(               # (28), (39)
-        th, zeta2, z3, zeta_d[0], zeta_d[1], zeta_d[2], ud1, ud2, eta, p.k0, p.k1, k2, k3)
+    if ref.tracker == 'unicycle':
+        e, a11, a12, eta_dot, u1r, u2r, urd0, urd1 = _pose_tracker_loop(
+            x, y, th, zeta2, z3, u0, u1, t, ref.path, eta, p)
+    else:
+        e, a11, a12, eta_dot, u1r, u2r, urd0, urd1 = _chained_loop(
+            th, zeta2, z3, u0, u1, t, ref.path, eta, p)
     if p.bound_references:
         u1r, u2r = bound_base_reference(zeta2, u1r, u2r, p.speed_max, p.lateral_accel_max)
     ka1, ka2 = p.k_a
@@ -112,30 +120,66 @@ def chained_errors(q, q_dot, t, ref, eta, mu, p):
     mu2, mu3 = mu[2], mu[3]
     u_r = (u1r, u2r, uad1 - ku1 * mu2, uad2 - ku2 * mu3)               # u_r (30)
     r = (ut0, ut1, ut2 + ku1 * mu2, ut3 + ku2 * mu3)                   # r (30)
-    e2_dot = z3 * u0                                                   # zeta_dot of (8)
-    e3_dot = u1 - ud2
-    s3_dot = e3_dot + k2 * ud1 * e2_dot
-    u_r_dot = (eta_dot, -e2_dot * ud1 - k3 * s3_dot - k2 * ud1 * ud1 * e3_dot,
-               -ka1 * dth1 - ku1 * ut2, -ka2 * dth2 - ku2 * ut3)
-    return (c, s, zeta2, z3, (u0, u1, dth1, dth2, dth3), (e1, e2, e3), (ea1, ea2), a11, s3,
+    u_r_dot = (urd0, urd1, -ka1 * dth1 - ku1 * ut2, -ka2 * dth2 - ku2 * ut3)
+    return (c, s, zeta2, z3, (u0, u1, dth1, dth2, dth3), e, (ea1, ea2), a11, a12,
             eta_dot, (ut0, ut1, ut2, ut3), u_r, r, u_r_dot)
 
 
-def estimated_constraint(q, c, s, zeta2, w1, w2, l_prev, jcal_prev, h, g):
+def _chained_loop(th, zeta2, z3, u0, u1, t, path, eta, p):
+    """
+    Return the chained form's base loop (28), (39): e, A1, eta_dot, u_r^1 and its rate.
+
+    For any smooth reference: e2_dot = zeta3 u1 - zeta_d3 u_d1, and the rate
+    of u_2r carries u_d1_dot, u_d1_ddot and u_d2_dot (zero on a circle about
+    its centre, which leaves the paper's expressions).
+    """
+    zeta_d, (ud1, ud2), ud1_dot = path.chained(t)
+    ud2_dot = path.chained_rates(t)[1]
+    ud1_ddot = path.yaw_jerk(t)
+    k2, k3 = p.k2, p.k3
+    e1, e2, e3, s3, a11, eta_dot, u1r, u2r = base_terms(               # (28), (39)
+        th, zeta2, z3, zeta_d[0], zeta_d[1], zeta_d[2], ud1, ud2, eta, p.k0, p.k1, k2, k3,
+        ud1_dot)
+    e2_dot = z3 * u0 - zeta_d[2] * ud1                                 # zeta_dot of (8)
+    e3_dot = u1 - ud2
+    s3_dot = e3_dot + k2 * ud1 * e2_dot + k2 * e2 * ud1_dot
+    u2r_dot = ((-e2_dot * ud1 - k3 * s3_dot - k2 * ud1 * ud1 * e3_dot)
+               + (ud2_dot - e2 * ud1_dot - k2 * e2_dot * ud1_dot - k2 * e2 * ud1_ddot
+                  - 2.0 * k2 * ud1 * ud1_dot * e3))
+    return (e1, e2, e3), a11, s3, eta_dot, u1r, u2r, eta_dot + ud1_dot, u2r_dot
+
+
+def _pose_tracker_loop(x, y, th, zeta2, z3, u0, u1, t, path, eta, p):
+    """
+    Return the pose tracker's base loop (chained.pose_tracker_terms) in _chained_loop's form.
+
+    e is the chained error about the path's origin (for the telemetry); eta
+    is not used and decays at k0.
+    """
+    zeta_d = path.chained(t)[0]
+    e = (wrap_angle(th - zeta_d[0]), zeta2 - zeta_d[1], z3 - zeta_d[2])
+    a11, a12, u1r, u2r, urd0, urd1 = pose_tracker_terms(
+        x, y, th, zeta2, z3, u0, u1, path.pose(t), path.velocity(t), path.acceleration(t),
+        p.k_x, p.k_y, p.k_theta)
+    return e, a11, a12, -p.k0 * eta, u1r, u2r, urd0, urd1
+
+
+def estimated_constraint(q, c, s, zeta2, w1, w2, l_prev, jcal_prev, h, g, surface):
     """
     Return the estimated constraint: J_zeta, the normal, J2 (20), L (16), Jcal (19).
 
-    The estimated surface is z = W1 chi_x^2 + W2 chi_y^2 + const (W_hat =
-    (w1, w2)); its unit normal is n = grad / |grad|, grad = [2 w1 chi_x,
-    2 w2 chi_y, 1], and J2 = n J_zeta (the paper's J2 + dJ2_hat). L = [I4; l]
+    The estimated surface is Phi = z + S(chi) W_hat + C (surface_models;
+    W_hat = (w1, w2)) with the diagonal S_Phi = diag(s_x, s_y) at the tip
+    (the paper's paraboloid: s = 2 chi); its unit normal is n = grad / |grad|,
+    grad = [w1 s_x, w2 s_y, 1], and J2 = n J_zeta (the paper's J2 + dJ2_hat). L = [I4; l]
     with l = -J2_1 / J2_a2 makes J2 L = 0: the columns of L span the
     motions along the estimated surface. Jcal = [0 0 0 0 jcal], jcal =
     -1 / J2_a2; |J2_a2| is floored at 1e-3 (Assumption 2.2). The rates of l
     and jcal are differences over h against the previous step's l_prev and
     jcal_prev, zero on the first step or when h is 0. c, s, zeta2: from
-    chained_errors; g: the Geometry. Return (chi_x, chi_y, jz, grad_norm, n,
-    j2, l, jcal, l_dot, jcal_dot) with jz = (row0, row1, j23, j24) of J_zeta
-    (row 2 is [0 0 0 j23 j24]).
+    chained_errors; g: the Geometry; surface: the model. Return (s_x, s_y,
+    jz, grad_norm, n, j2, l, jcal, l_dot, jcal_dot) with jz = (row0, row1,
+    j23, j24) of J_zeta (row 2 is [0 0 0 j23 j24]).
     """
     x, y, th, th1, th2, th3 = q
     ca, sa = math.cos(th + th1), math.sin(th + th1)
@@ -144,7 +188,8 @@ def estimated_constraint(q, c, s, zeta2, w1, w2, l_prev, jcal_prev, h, g):
         x, y, c, s, zeta2, ca, sa, c2, s2, th3, g)
     jz00, jz01, jz02, jz03, jz04 = jz0
     jz10, jz11, jz12, jz13, jz14 = jz1
-    gx, gy = 2.0 * w1 * cx, 2.0 * w2 * cy                              # grad = [gx, gy, 1]
+    sx, sy = surface.basis(cx, cy)                                     # S_Phi (16)
+    gx, gy = w1 * sx, w2 * sy                                          # grad = [gx, gy, 1]
     grad_norm = math.sqrt(gx * gx + gy * gy + 1.0)
     n0, n1, n2 = gx / grad_norm, gy / grad_norm, 1.0 / grad_norm       # rho_hat (S W + C v)
     j2_0 = n0 * jz00 + n1 * jz10                                       # J2 + dJ2 = n J_zeta
@@ -162,7 +207,7 @@ def estimated_constraint(q, c, s, zeta2, w1, w2, l_prev, jcal_prev, h, g):
         l_dot = ((l0 - l_prev[0]) / h, (l1 - l_prev[1]) / h, (l2 - l_prev[2]) / h,
                  (l3 - l_prev[3]) / h)
         jcal_dot = (jcal - jcal_prev) / h
-    return (cx, cy, (jz0, jz1, jz23, jz24), grad_norm, (n0, n1, n2),
+    return (sx, sy, (jz0, jz1, jz23, jz24), grad_norm, (n0, n1, n2),
             (j2_0, j2_1, j2_2, j2_3, j2_4), (l0, l1, l2, l3), jcal, l_dot, jcal_dot)
 
 
@@ -274,12 +319,13 @@ def robust_term(q_dot, q_dot_prev, h, u, z3, jcal, jcal_dot, u_r_dot, vartheta_d
     return weight, c_hat_dot, leak
 
 
-def surface_compensation(cx, cy, jz, n, e_f, sigma, sig_norm, e_lam, omega_hat, p):
+def surface_compensation(sx, sy, jz, n, e_f, sigma, sig_norm, e_lam, omega_hat, p):
     """
     Return the rate of omega_hat (42) and the surface-error compensation tau_h (40).
 
     omega_hat_dot = |sigma| |J_zeta| |S_Phi|^2 / 2 with the Frobenius norm of
-    J_zeta and |S_Phi| = 2 max(|chi_x|, |chi_y|). tau_h is zero unless
+    J_zeta and |S_Phi| = max(|s_x|, |s_y|) (2 max(|chi_x|, |chi_y|) on the
+    paraboloid). tau_h is zero unless
     use_tau_h; then tau_h_i = gain sat(sigma_i / sat_width) + (K_lambda + 1)
     dJ2_i e_lam (Remark 4.2), gain = |J_zeta| (|S_Phi|^2 omega_hat + 1
     + |e_f|^2) / 2, dJ2 the estimated normal's J2 less the nominal plane's
@@ -288,7 +334,7 @@ def surface_compensation(cx, cy, jz, n, e_f, sigma, sig_norm, e_lam, omega_hat, 
     jz0, jz1, jz23, jz24 = jz
     jz00, jz01, jz02, jz03, jz04 = jz0
     jz10, jz11, jz12, jz13, jz14 = jz1
-    s_phi_norm = 2.0 * (abs(cx) if abs(cx) > abs(cy) else abs(cy))    # ||S_Phi||
+    s_phi_norm = abs(sx) if abs(sx) > abs(sy) else abs(sy)            # ||S_Phi||
     j_zeta_norm = math.sqrt(                                           # Frobenius bound
         jz00 * jz00 + jz01 * jz01 + jz02 * jz02 + jz03 * jz03 + jz04 * jz04
         + jz10 * jz10 + jz11 * jz11 + jz12 * jz12 + jz13 * jz13 + jz14 * jz14
@@ -309,33 +355,32 @@ def surface_compensation(cx, cy, jz, n, e_f, sigma, sig_norm, e_lam, omega_hat, 
                            for sg, dj in zip(sigma, d_j2)]
 
 
-def surface_rate_41(cx, cy, jz, grad_norm, lam, sigma):
+def surface_rate_41(sx, sy, jz, grad_norm, lam, sigma):
     """Return the rate of W_hat by (41): lambda_h / |grad| S_Phi^T J_zeta sigma."""
     sg0, sg1, sg2, sg3, sg4 = sigma
     (jz00, jz01, jz02, jz03, jz04), (jz10, jz11, jz12, jz13, jz14) = jz[0], jz[1]
     k_w = lam / grad_norm
-    return (k_w * (2.0 * cx * (jz00 * sg0 + jz01 * sg1 + jz02 * sg2 + jz03 * sg3
-                               + jz04 * sg4)),
-            k_w * (2.0 * cy * (jz10 * sg0 + jz11 * sg1 + jz12 * sg2 + jz13 * sg3
-                               + jz14 * sg4)))
+    return (k_w * (sx * (jz00 * sg0 + jz01 * sg1 + jz02 * sg2 + jz03 * sg3
+                         + jz04 * sg4)),
+            k_w * (sy * (jz10 * sg0 + jz11 * sg1 + jz12 * sg2 + jz13 * sg3
+                         + jz14 * sg4)))
 
 
-def surface_rate_from_force(cx, cy, grad_norm, n, lam, e_f, in_contact, gain, isotropic):
+def surface_rate_from_force(sx, sy, grad_norm, n, lam, e_f, in_contact, gain, isotropic):
     """
     Return a damped Gauss-Newton rate on 0.5 |n_hat(W_hat) lambda - F|^2 in contact.
 
     The rate is -gain (J^T J + eps I)^-1 J^T e_f with J = d e_f / d W_hat, so
     both entries of W_hat converge at about gain whatever chi_x and chi_y;
     eps (1 % of the mean eigenvalue) keeps it bounded where a column of J
-    vanishes (chi_x or chi_y near 0). The 2x2 system is solved in closed
-    form. isotropic: one alpha, W_hat = [a, a].
+    vanishes (s_x or s_y near 0: the tip above the paraboloid's axis). The
+    2x2 system is solved in closed form. isotropic: one alpha, W_hat = [a, a].
     """
     if not in_contact:
         return 0.0, 0.0
     n0, n1, n2 = n
     ef0, ef1, ef2 = e_f
-    # d n_hat / d W_hat = (I - n n^T) S_Phi / |grad|, S_Phi columns 2 chi_x e_x, 2 chi_y e_y
-    sx, sy = 2.0 * cx, 2.0 * cy
+    # d n_hat / d W_hat = (I - n n^T) S_Phi / |grad|, S_Phi columns s_x e_x, s_y e_y
     j00 = lam * ((1.0 - n0 * n0) * sx) / grad_norm                     # d e_f / d W_hat
     j10 = lam * ((0.0 - n1 * n0) * sx) / grad_norm
     j20 = lam * ((0.0 - n2 * n0) * sx) / grad_norm
@@ -455,13 +500,14 @@ def integrate_filters(h, eta, eta_dot, mu, u_t, vartheta, vartheta_dot, force_in
 
 
 def integrate_estimates(h, c_hat, c_hat_dot, leak, w1, w2, w_hat_dot, omega_hat,
-                        omega_hat_dot, saturated, p):
+                        omega_hat_dot, saturated, w_bounds, p):
     """
     Advance c_hat (43), W_hat and omega_hat (42) by explicit Euler, with projection.
 
     Anti-windup (with saturate_efforts): while an effort saturates, c_hat
     may decay by its leakage but not grow. With adaptive_projection c_hat
-    is clipped to [c_hat_min, c_hat_max], W_hat to surface_bounds and
+    is clipped to [c_hat_min, c_hat_max], W_hat to w_bounds (the surface
+    model's interval from surface_bounds) and
     omega_hat to at most omega_hat_max. Return (c_hat (5), w1, w2, omega_hat).
     """
     c0, c1, c2, c3, c4 = c_hat
@@ -485,7 +531,7 @@ def integrate_estimates(h, c_hat, c_hat_dot, leak, w1, w2, w_hat_dot, omega_hat,
     w2 += h * w_hat_dot[1]
     omega_hat = omega_hat + h * omega_hat_dot
     if project:
-        lo, hi = p.surface_bounds
+        lo, hi = w_bounds
         w1 = lo if w1 < lo else hi if w1 > hi else w1
         w2 = lo if w2 < lo else hi if w2 > hi else w2
         if omega_hat > p.omega_hat_max:

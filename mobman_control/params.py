@@ -37,6 +37,12 @@ import math
 
 import yaml
 
+from .paths import KINDS
+from .reference import TRACKERS
+from .surface_models import MODELS as SURFACE_MODELS
+
+PATH_KINDS = tuple(KINDS)
+
 
 class ConfigError(ValueError):
     """A controller configuration value or file is invalid; names the key."""
@@ -65,9 +71,9 @@ class Spec:
 
     @property
     def size(self):
-        """Array length for 'double[N]' and 'string[N]', else None."""
+        """Array length for 'double[N]' and 'string[N]', 0 for 'double[]' (any), else None."""
         if self.type.endswith(']'):
-            return int(self.type[self.type.index('[') + 1:-1])
+            return int(self.type[self.type.index('[') + 1:-1] or 0)
         return None
 
     @property
@@ -88,6 +94,13 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
     Spec('k_u1', 'double[2]', (1.0, 1.0), 0.0, 1e3,
          'K_u1: integral gains on the arm velocity error of (30) (not given in the paper)',
          paper=(1.0, 1.0)),
+    # The pose tracker of paths that stop turning (desired.tracker, chained.py).
+    Spec('k_x', 'double', 2.0, 1e-6, 1e3,
+         'pose tracker: gain (1/s) on the forward position error'),
+    Spec('k_y', 'double', 8.0, 1e-6, 1e4,
+         'pose tracker: gain (1/m^2) on the lateral position error, times v_d'),
+    Spec('k_theta', 'double', 4.0, 1e-6, 1e3,
+         'pose tracker: gain (1/s) on the heading error'),
     # Dynamic loop (38).
     Spec('k_sigma', 'double[5]', (1.0, 1.0, 1.0, 1.0, 1.0), 0.0, 1e4,
          'K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3',
@@ -227,14 +240,44 @@ TASK_SCHEMA = (
     _node('controller', 'robot.tool_mass', 'double', 0.05,
           'mass of the tool beyond the force sensor (kg): its weight is taken out of the '
           'reading', 0.0, 100.0),
+    _node('controller', 'desired.path', 'string', 'circle',
+          'the desired path of the axle centre (docs/tasks.md: which desired.* keys each '
+          'kind reads)', choices=PATH_KINDS),
     _node('controller', 'desired.center_x', 'double', 0.0,
-          'centre of the desired circle, x (m, odom frame)', -1e4, 1e4),
+          'circle, ellipse, lemniscate: centre, x (m, odom frame)', -1e4, 1e4),
     _node('controller', 'desired.center_y', 'double', 0.0,
-          'centre of the desired circle, y (m, odom frame)', -1e4, 1e4),
+          'circle, ellipse, lemniscate: centre, y (m, odom frame)', -1e4, 1e4),
     _node('controller', 'desired.radius', 'double', 2.0,
-          'radius of the desired circle of the axle centre (m)', 1e-6, 1e4),
+          'circle: radius of the desired circle of the axle centre (m)', 1e-6, 1e4),
     _node('controller', 'desired.rate', 'double', 1.0,
-          'angular rate of the desired circle (rad/s); not 0', -100.0, 100.0),
+          'circle, ellipse, lemniscate: angular rate (rad/s) of the path parameter; not 0; '
+          '< 0 clockwise', -100.0, 100.0),
+    _node('controller', 'desired.a', 'double', 2.0,
+          'ellipse: semi-axis along x; lemniscate: half width (m)', 1e-6, 1e4),
+    _node('controller', 'desired.b', 'double', 1.0, 'ellipse: semi-axis along y (m)',
+          1e-6, 1e4),
+    _node('controller', 'desired.start_x', 'double', 0.0, 'line: start, x (m)', -1e4, 1e4),
+    _node('controller', 'desired.start_y', 'double', 0.0, 'line: start, y (m)', -1e4, 1e4),
+    _node('controller', 'desired.heading', 'double', 0.0,
+          'line: heading theta (rad); the base moves along (-sin, cos) of it', -100.0, 100.0),
+    _node('controller', 'desired.length', 'double', 4.0, 'line: length (m)', 1e-6, 1e4),
+    _node('controller', 'desired.points', 'double[]', (0.0, 0.0, 2.0, 0.0),
+          'waypoints: x0, y0, x1, y1, ... (m, odom frame; at least two points)', -1e4, 1e4),
+    _node('controller', 'desired.speed', 'double', 0.5,
+          'line, waypoints: top forward speed (m/s)', 1e-6, 100.0),
+    _node('controller', 'desired.accel', 'double', 0.5,
+          'line, waypoints: largest forward acceleration (m/s^2)', 1e-6, 100.0),
+    _node('controller', 'desired.lateral_accel', 'double', 0.0,
+          'waypoints: largest lateral acceleration (m/s^2); 0 = desired.accel', 0.0, 100.0),
+    _node('controller', 'desired.yaw_rate', 'double', 0.0,
+          'waypoints: largest yaw rate (rad/s); 0 = no bound', 0.0, 100.0),
+    _node('controller', 'desired.tracker', 'string', 'auto',
+          'base loop: chained (the paper (28): needs a path that keeps turning), unicycle '
+          '(a pose tracker, beyond the paper) or auto (chained when the yaw rate u_d1 of the '
+          'path stays at or above desired.tracker_min_yaw_rate in size)', choices=TRACKERS),
+    _node('controller', 'desired.tracker_min_yaw_rate', 'double', 0.2,
+          'auto: the smallest size of u_d1 (rad/s) over the path for the chained loop',
+          0.0, 100.0),
     _node('controller', 'desired.theta1', 'double', _HALF_PI,
           'desired theta1 of the arm (rad)', -10.0, 10.0),
     _node('controller', 'desired.theta2', 'double', _HALF_PI,
@@ -245,6 +288,13 @@ TASK_SCHEMA = (
     _node('controller', 'desired.force_ramp', 'double', 5.0,
           'rate (N/s) at which lambda_d moves to a new desired.force; 0 steps at once',
           0.0, 1e4, live=True),
+    _node('controller', 'surface.model', 'string', 'paraboloid',
+          'the surface the law assumes, of unknown parameters W: paraboloid (about '
+          'surface.center_*) or plane (unknown tilt and height)', choices=SURFACE_MODELS),
+    _node('controller', 'surface.center_x', 'double', 0.0,
+          'paraboloid: the centre of the surface, x (m, odom frame)', -1e4, 1e4),
+    _node('controller', 'surface.center_y', 'double', 0.0,
+          'paraboloid: the centre of the surface, y (m, odom frame)', -1e4, 1e4),
     _node('controller', 'control_period', 'double', 0.001,
           'the control period dt (s) the law assumes for its first step; later steps '
           'use the measured time between states (at most 10 dt)', 1e-5, 0.1),
@@ -361,9 +411,10 @@ def _check(spec, value):
             raise ConfigError(f'{name}: expected a number, got {value!r}')
         items = (float(value),)
     else:
+        count = spec.size or 'any number of'
         if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
-            raise ConfigError(f'{name}: expected a list of {spec.size} numbers, got {value!r}')
-        if len(value) != spec.size:
+            raise ConfigError(f'{name}: expected a list of {count} numbers, got {value!r}')
+        if spec.size and len(value) != spec.size:
             raise ConfigError(f'{name}: expected {spec.size} values, got {len(value)}')
         if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
             raise ConfigError(f'{name}: expected numbers, got {list(value)!r}')

@@ -96,7 +96,7 @@ def range_text(spec):
     lo = '-inf' if math.isinf(spec.lo) else repr(spec.lo)
     hi = 'inf' if math.isinf(spec.hi) else repr(spec.hi)
     if spec.size is not None:
-        return f'{spec.size} values, each in [{lo}, {hi}]'
+        return f'{spec.size or "any number of"} values, each in [{lo}, {hi}]'
     return f'[{lo}, {hi}]'
 
 

@@ -23,7 +23,11 @@ reference is
     zeta_d = (theta_d, x_d c + y_d s, -x_d s + y_d c)    (c, s of theta_d)
     u_d1 = omega_d,  u_d2 = v_d - zeta_d2 u_d1,  u_d1_dot = omega_d_dot
 
-and zeta_d_dot = (u_d1, zeta_d3 u_d1, u_d2) (docs/theory.md, "The desired path").
+and zeta_d_dot = (u_d1, zeta_d3 u_d1, u_d2) (docs/theory.md, "The desired path"),
+with (x_d, y_d) taken relative to the path's ``origin``: the chained form
+holds about any fixed point, and each path names the one that keeps zeta_2
+and zeta_3 small (a closed curve its centre, a line its start, waypoints
+their first point). The law measures the robot about the same point.
 
 ``path_from_dict`` reads a mapping (a YAML block); every key below is required
 unless marked optional, every number finite; anything else raises PathError
@@ -93,6 +97,16 @@ class Path(abc.ABC):
     """A desired motion of the axle centre: pose, velocity and the chained reference."""
 
     duration = math.inf    # time to the end of the motion; inf for a periodic path
+    origin = (0.0, 0.0)    # the point the chained form is taken about (odom frame)
+    key = ()               # what makes two paths equal: the kind and its parameters
+
+    def __eq__(self, other):
+        """Paths are equal when they are of one kind with equal parameters."""
+        return type(self) is type(other) and self.key == other.key
+
+    def __hash__(self):
+        """Hash the kind and the parameters."""
+        return hash((type(self).__name__, self.key))
 
     @abc.abstractmethod
     def pose(self, t):
@@ -111,12 +125,17 @@ class Path(abc.ABC):
         return self.duration
 
     def chained(self, t):
-        """Return ((zeta_d1, zeta_d2, zeta_d3), (u_d1, u_d2), u_d1_dot) at t."""
+        """Return ((zeta_d1, zeta_d2, zeta_d3), (u_d1, u_d2), u_d1_dot) at t, about origin."""
         x, y, th = self.pose(t)
+        x, y = x - self.origin[0], y - self.origin[1]
         v, w = self.velocity(t)
         c, s = math.cos(th), math.sin(th)
         zd2 = x * c + y * s
         return (th, zd2, -x * s + y * c), (w, v - zd2 * w), self.acceleration(t)[1]
+
+    def yaw_jerk(self, t, h=1e-4):
+        """Return omega_d_ddot = u_d1_ddot, a central difference of omega_d_dot over +-h."""
+        return (self.acceleration(t + h)[1] - self.acceleration(t - h)[1]) / (2.0 * h)
 
     def chained_rates(self, t):
         """
@@ -155,6 +174,8 @@ class Circle(Path):
         self.rate = _check('rate', rate, nonzero=True)
         self._offset = 0.0 if self.rate > 0.0 else math.pi    # f along the travel
         self._zd2 = self.radius if self.rate > 0.0 else -self.radius
+        self.origin = (self.cx, self.cy)
+        self.key = (self.cx, self.cy, self.radius, self.rate)
 
     def span(self):
         """Return one period, 2 pi / |rate|."""
@@ -181,17 +202,19 @@ class Circle(Path):
 
     def chained(self, t):
         """
-        Analytic: zeta_d2 = cx c + cy s +- R, zeta_d3 = -cx s + cy c, u_d2 = -(cx c + cy s) w.
+        Analytic about the centre: ((theta_d, +-R, 0), (rate, 0), 0), as in Section 4.
 
-        The + 0.0 turns a -0.0 into 0.0, so the circle about the origin gives
-        exactly ((w t, R, 0.0), (w, 0.0), 0.0).
+        The circle about its centre is the paper's reference wherever the centre is.
         """
-        th = self._theta(t)
-        c, s = math.cos(th), math.sin(th)
-        zd2 = (self.cx * c + self.cy * s) + self._zd2
-        zd3 = (self.cy * c - self.cx * s) + 0.0
-        ud2 = -(self.cx * c + self.cy * s) * self.rate + 0.0
-        return (th, zd2, zd3), (self.rate, ud2), 0.0
+        return (self._theta(t), self._zd2, 0.0), (self.rate, 0.0), 0.0
+
+    def chained_rates(self, t):
+        """Both zero."""
+        return 0.0, 0.0
+
+    def yaw_jerk(self, t, h=0.0):
+        """Zero."""
+        return 0.0
 
     def bounds(self, samples=BOUND_SAMPLES):
         """Analytic: R |w|, |w|, R w^2, 0, |w|."""
@@ -213,6 +236,7 @@ class PeriodicCurve(Path):
         self.cx = _check('center_x', center_x)
         self.cy = _check('center_y', center_y)
         self.rate = _check('rate', rate, nonzero=True)
+        self.origin = (self.cx, self.cy)
 
     @abc.abstractmethod
     def curve(self, phi):
@@ -266,6 +290,7 @@ class Ellipse(PeriodicCurve):
         super().__init__(center_x, center_y, rate)
         self.a = _check('a', a, positive=True)
         self.b = _check('b', b, positive=True)
+        self.key = (self.cx, self.cy, self.a, self.b, self.rate)
 
     def curve(self, phi):
         """p, d1, d2, d3 of the ellipse."""
@@ -285,6 +310,7 @@ class Lemniscate(PeriodicCurve):
         """Check and keep the half-width a."""
         super().__init__(center_x, center_y, rate)
         self.a = _check('a', a, positive=True)
+        self.key = (self.cx, self.cy, self.a, self.rate)
 
     def curve(self, phi):
         """p, d1, d2, d3 of the lemniscate of Gerono."""
@@ -346,6 +372,8 @@ class Line(Path):
         self.accel = _check('accel', accel, positive=True)
         self._top, self._ramp, self.duration = ramp_profile(self.speed, self.length, self.accel)
         self._f = (-math.sin(self.heading), math.cos(self.heading))
+        self.origin = (self.x0, self.y0)
+        self.key = (self.x0, self.y0, self.heading, self.speed, self.length, self.accel)
 
     def _state(self, t):
         """Return s, v, a at t."""
@@ -377,6 +405,9 @@ class Waypoints(Path):
             _check('lateral_accel', lateral_accel, positive=True)
         self.yaw_rate = math.inf if yaw_rate is None else \
             _check('yaw_rate', yaw_rate, positive=True)
+        self.origin = self.points[0]
+        self.key = (tuple(self.points), self.speed, self.accel, self.lateral_accel,
+                    self.yaw_rate)
         self.spline = Spline(self.points)
         self._last = (None, None)                 # the frame of the last t asked
         grid = planning_grid(self.spline)

@@ -473,8 +473,7 @@ def touching_surface(scenario):
     q0 = [ini.x, ini.y, ini.theta, ini.theta1, ini.theta2, ini.theta3]
     tip = tip_position(q0, geometry)
     rho0 = math.hypot(tip[0], tip[1])
-    on_path = tip_position([reference.radius, 0.0, 0.0, reference.theta1, reference.theta2,
-                            ini.theta3], geometry)
+    on_path = tip_position([*reference.desired_q(0.0), ini.theta3], geometry)
     rho1 = math.hypot(on_path[0], on_path[1])
     if abs(rho1 - rho0) < 0.05:
         rho1 = rho0 + 0.1 if rho0 < 0.1 or rho1 >= rho0 else rho0 - 0.1

@@ -22,7 +22,6 @@ the world applies them and steps. One Recorder takes every step.
 """
 
 from dataclasses import dataclass
-import math
 import sys
 import time
 
@@ -59,9 +58,7 @@ def measurement_of(readings, tool_mass):
 
 def desired_q(reference, t):
     """Return q_d = [x_d, y_d, theta_d, theta1_d, theta2_d] of the reference at t."""
-    a = reference.rate * t
-    return (reference.radius * math.cos(a), reference.radius * math.sin(a), a,
-            reference.theta1, reference.theta2)
+    return reference.desired_q(t)
 
 
 class _Progress:
@@ -120,11 +117,7 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
     tau = np.zeros(5)
     tool_mass = float(geometry.tool_mass)
     force_d = reference.force
-    # desired_q's arithmetic, inline on locals (the same floats).
-    ref_radius, ref_rate = reference.radius, reference.rate
-    ref_theta1, ref_theta2 = reference.theta1, reference.theta2
-    cos, sin = math.cos, math.sin
-    record, law_step = rec.record, law.step
+    record, law_step, q_d = rec.record, law.step, reference.desired_q
     wall0 = time.perf_counter()
     with World(scenario) as world:
         set_efforts = world.set_efforts
@@ -160,9 +153,7 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
                 gt_dict = {'force': normal_force, 'in_contact': normal_force > 0.0,
                            'tilt': tilt, 'alpha': alpha_true}
             t = meas.t
-            a = ref_rate * t
-            record(t, meas.q, (ref_radius * cos(a), ref_radius * sin(a), a, ref_theta1,
-                               ref_theta2),
+            record(t, meas.q, q_d(t),
                    law.telemetry.force, force_d, law.alpha_hat, tau, law.c_hat,
                    law.omega_hat, law.eta, truth=gt_dict)
             step()

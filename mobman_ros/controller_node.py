@@ -162,9 +162,8 @@ class ControllerNode(Node):
         self.create_timer(0.5, self._check_wiring, clock=Clock(clock_type=ClockType.STEADY_TIME))
         ref = self.reference
         self.get_logger().info(
-            f'controller ready: circle R {ref.radius} m at {ref.rate} rad/s, lambda_d '
-            f'{ref.force} N, dt {self.dt} s, config variant {self._live.config.variant}, '
-            f'wire format {self.wire.format}')
+            f'controller ready: {ref.summary()}, lambda_d {ref.force} N, dt {self.dt} s, '
+            f'config variant {self._live.config.variant}, wire format {self.wire.format}')
 
     # -- parameters ----------------------------------------------------------
     def _on_node_parameters(self, parameters):

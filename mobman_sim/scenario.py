@@ -21,6 +21,7 @@ of the wrong type and values out of range with a :class:`ScenarioError` that
 names the dotted key (for example ``surface.alpha``).
 """
 
+from collections.abc import Mapping
 import copy
 import dataclasses
 from dataclasses import dataclass, field
@@ -40,10 +41,10 @@ class ScenarioError(ValueError):
         self.key = key
 
 
-def _num(lo=None, hi=None, lo_open=False, hi_open=False, doc=''):
-    """Declare a float field with an allowed range."""
-    return field(metadata={'lo': lo, 'hi': hi, 'lo_open': lo_open,
-                           'hi_open': hi_open, 'doc': doc})
+def _num(lo=None, hi=None, lo_open=False, hi_open=False, doc='', default=dataclasses.MISSING):
+    """Declare a float field with an allowed range (and a default, if it may be left out)."""
+    return field(default=default, metadata={'lo': lo, 'hi': hi, 'lo_open': lo_open,
+                                            'hi_open': hi_open, 'doc': doc})
 
 
 def _pos(doc=''):
@@ -56,9 +57,9 @@ def _nonneg(doc=''):
     return _num(0.0, None, doc=doc)
 
 
-def _choice(*choices, doc=''):
+def _choice(*choices, doc='', default=dataclasses.MISSING):
     """Declare a string field with a fixed set of values."""
-    return field(metadata={'choices': choices, 'doc': doc})
+    return field(default=default, metadata={'choices': choices, 'doc': doc})
 
 
 def _flag(doc=''):
@@ -110,19 +111,32 @@ class RobotParams:
 
 @dataclass(frozen=True)
 class SurfaceParams:
-    """The surface Phi = alpha (x^2 + y^2) + z - c and how it is simulated."""
+    """
+    The true surface and how it is simulated.
 
-    alpha: float = _pos('true alpha of Phi')
-    c: float = _pos('true c of Phi (m)')
+    shape paraboloid: Phi = alpha ((x - x0)^2 + (y - y0)^2) + z - c, the
+    paper's, about (center_x, center_y); shape plane: Phi = tilt_x (x - x0)
+    + tilt_y (y - y0) + z - c (a plane falling by tilt_x per m along x).
+    """
+
+    alpha: float = _pos('paraboloid: true alpha of Phi')
+    c: float = _pos('true c of Phi (m): the height at the centre')
     kind: str = _choice('sphere', 'heightfield',
-                        doc='sphere: a primitive fitted to the band; '
-                            'heightfield: the exact paraboloid on a grid')
+                        doc='sphere: a primitive fitted to the band (paraboloid only); '
+                            'heightfield: the exact surface on a grid')
     fit_rho_min: float = _nonneg('sphere: radius where heights match exactly (inner)')
     fit_rho_max: float = _pos('sphere: radius where heights match exactly (outer)')
     grid_spacing: float = _num(0.001, 0.1, doc='heightfield: grid spacing (m)')
     grid_half_extent: float = _pos('heightfield: half side of the square grid (m)')
     contact_stiffness: float = _nonneg('tip contact stiffness N/m; 0 = rigid')
     contact_damping: float = _nonneg('tip contact damping N s/m (with stiffness)')
+    shape: str = _choice('paraboloid', 'plane', doc='the true surface', default='paraboloid')
+    center_x: float = _num(doc='centre of the surface, x (m)', default=0.0)
+    center_y: float = _num(doc='centre of the surface, y (m)', default=0.0)
+    tilt_x: float = _num(-1.0, 1.0, doc='plane: fall of the height per m along x',
+                         default=0.0)
+    tilt_y: float = _num(-1.0, 1.0, doc='plane: fall of the height per m along y',
+                         default=0.0)
 
 
 @dataclass(frozen=True)
@@ -143,17 +157,72 @@ class InitialState:
     theta3_dot: float = _num()
 
 
-@dataclass(frozen=True)
-class DesiredMotion:
-    """The desired circle, arm posture and contact force."""
+class DesiredMotion(Mapping):
+    """
+    The controller's task: its desired.* parameters, as the scenario file gives them.
 
-    center_x: float = _num()
-    center_y: float = _num()
-    radius: float = _pos('circle radius (m)')
-    rate: float = _num(doc='angular rate of the circle (rad/s)')
-    theta1: float = _num()
-    theta2: float = _num()
-    force: float = _nonneg('lambda_d: desired contact force (N)')
+    The simulator does not use them; the controller's schema
+    (mobman_control.params) validates them where a law is built from the
+    scenario. Here a key is read as a mapping or as an attribute
+    (``scenario.desired.force``), and values must be numbers, strings or
+    lists of them.
+    """
+
+    def __init__(self, values):
+        """Keep a copy of the mapping."""
+        object.__setattr__(self, '_values', dict(values))
+
+    def __getitem__(self, key):
+        """Return the value of key."""
+        return self._values[key]
+
+    def __iter__(self):
+        """Iterate over the keys."""
+        return iter(self._values)
+
+    def __len__(self):
+        """Return the number of keys."""
+        return len(self._values)
+
+    def __getattr__(self, name):
+        """Return the value of key name."""
+        try:
+            return self._values[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __setattr__(self, name, value):
+        """Refuse: a scenario is immutable."""
+        raise AttributeError('the desired section is immutable')
+
+    def __eq__(self, other):
+        """Equal to a mapping with the same items."""
+        return isinstance(other, Mapping) and dict(self) == dict(other)
+
+    def __hash__(self):
+        """Hash the items (lists as tuples)."""
+        return hash(repr(sorted(self._values.items())))
+
+    def __repr__(self):
+        """Show the items."""
+        return f'DesiredMotion({self._values!r})'
+
+
+def _check_desired(raw, prefix):
+    """Return the desired section as a DesiredMotion; its values are checked for kind only."""
+    if not isinstance(raw, dict):
+        raise ScenarioError(prefix.rstrip('.'), 'expected a mapping, got %r' % (raw,))
+    for key, value in raw.items():
+        flat = value if isinstance(value, list) else [value]
+        flat = [v for item in flat for v in (item if isinstance(item, list) else [item])]
+        for v in flat:
+            if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+                raise ScenarioError(prefix + str(key), 'expected a number, a string or a '
+                                    'list of numbers, got %r' % (value,))
+            if isinstance(v, float) and not math.isfinite(v):
+                raise ScenarioError(prefix + str(key), 'expected finite numbers, got %r'
+                                    % (value,))
+    return DesiredMotion(raw)
 
 
 @dataclass(frozen=True)
@@ -239,12 +308,26 @@ def _build(cls, raw, prefix):
     for name, f in fields.items():
         key = prefix + name
         if name not in raw:
-            raise ScenarioError(key, 'missing key')
-        if dataclasses.is_dataclass(f.type):
+            if f.default is dataclasses.MISSING:
+                raise ScenarioError(key, 'missing key')
+            values[name] = f.default
+        elif f.type is DesiredMotion:
+            values[name] = _check_desired(raw[name], key + '.')
+        elif dataclasses.is_dataclass(f.type):
             values[name] = _build(f.type, raw[name], key + '.')
         else:
             values[name] = _check_scalar(key, raw[name], f.type, f.metadata)
     return cls(**values)
+
+
+def _yaml_value(dotted, value):
+    """Return a string value parsed as YAML (others as they are); ScenarioError if not YAML."""
+    if not isinstance(value, str):
+        return value
+    try:
+        return yaml.safe_load(value)
+    except yaml.YAMLError:
+        raise ScenarioError(dotted, f'{value!r} is not a YAML value') from None
 
 
 def _apply_override(raw, dotted, value):
@@ -252,21 +335,22 @@ def _apply_override(raw, dotted, value):
     node = raw
     cls = Scenario
     for i, part in enumerate(parts):
+        if cls is DesiredMotion and i == len(parts) - 1 and isinstance(node, dict):
+            # the controller's keys: checked where the law is built
+            node[part] = _yaml_value(dotted, value)
+            return
         names = {f.name: f for f in dataclasses.fields(cls)} if cls else {}
         if part not in names or not isinstance(node, dict):
             raise ScenarioError(dotted, 'unknown key')
         if i == len(parts) - 1:
             if dataclasses.is_dataclass(names[part].type):
                 raise ScenarioError(dotted, 'is a section, not a value')
-            if isinstance(value, str) and names[part].type is not str:
-                try:
-                    value = yaml.safe_load(value)
-                except yaml.YAMLError:
-                    raise ScenarioError(dotted, f'{value!r} is not a YAML value') from None
+            if names[part].type is not str:
+                value = _yaml_value(dotted, value)
             node[part] = value
             return
         sub = names[part].type
-        if not dataclasses.is_dataclass(sub):
+        if not (dataclasses.is_dataclass(sub) or sub is DesiredMotion):
             raise ScenarioError(dotted, 'unknown key')
         node = node.setdefault(part, {})
         cls = sub
@@ -289,6 +373,9 @@ def _check_consistency(s):
         raise ScenarioError('robot.arm_base_height', 'must be on or above the chassis top')
     if s.surface.fit_rho_min >= s.surface.fit_rho_max:
         raise ScenarioError('surface.fit_rho_min', 'must be below surface.fit_rho_max')
+    if s.surface.shape == 'plane' and s.surface.kind == 'sphere':
+        raise ScenarioError('surface.kind', 'a plane is simulated as a heightfield: set '
+                            'surface.kind: heightfield')
 
 
 def scenario_from_dict(raw, overrides=None):

@@ -24,12 +24,13 @@ from mobman_sim.scenario import paper_scenario_path
 import pytest
 
 TASK = tuple(s for s in node_schema('controller')
-             if (s.name.startswith(('robot.', 'desired.')) or s.name == 'control_period')
+             if (s.name.startswith(('robot.', 'desired.', 'surface.'))
+                 or s.name == 'control_period')
              and s.name != 'desired.force_ramp')
 
 
 def test_every_task_value_is_a_controller_parameter():
-    """robot.*, desired.* and control_period: schema entries named as in a scenario."""
+    """robot.*, desired.*, surface.* and control_period: entries named as in a scenario."""
     paper = controller_values(load_scenario(paper_scenario_path()))
     assert {s.name for s in TASK} == set(paper)
     assert all(s.scope == 'controller' for s in TASK)
@@ -51,17 +52,45 @@ def test_one_description_for_both_sides():
     assert law_from_values(controller_values(s)) == (geometry, reference, dt)
 
 
-@pytest.mark.parametrize('key, value, words', [
-    ('desired.center_x', 1.0, 'desired.center_x'),
-    ('desired.center_y', -0.5, 'desired.center_y'),
-    ('desired.rate', 0.0, 'desired.rate'),
+@pytest.mark.parametrize('changes, words', [
+    ({'desired.rate': 0.0}, '^desired.rate: must not be 0'),
+    ({'desired.radius': -1.0}, '^desired.radius: must be > 0'),
+    ({'desired.path': 'lemniscate', 'desired.tracker': 'chained'},
+     '^desired.tracker: the chained-form loop needs a path that keeps turning'),
+    ({'desired.path': 'line', 'desired.tracker': 'chained'}, '^desired.tracker: '),
+    ({'desired.path': 'waypoints', 'desired.points': (0.0, 0.0, 1.0)},
+     '^desired.points: expected x, y pairs'),
+    ({'desired.path': 'waypoints', 'desired.points': (0.0, 0.0, 0.0, 0.0)},
+     r'^desired.points\[1\]: repeats the point before it'),
 ])
-def test_a_task_the_law_cannot_track_is_refused_naming_the_key(key, value, words):
-    """A circle off the origin, or one that does not turn: ValueError, before any run."""
+def test_a_task_the_law_cannot_track_is_refused_naming_the_key(changes, words):
+    """A path its kind refuses, or the chained loop on a path that stops turning: ValueError."""
     values = controller_values(load_scenario(paper_scenario_path()))
-    values[key] = value
+    values.update(changes)
     with pytest.raises(ValueError, match=words):
         law_from_values(values)
+
+
+@pytest.mark.parametrize('kind, tracker', [('circle', 'chained'), ('ellipse', 'chained'),
+                                           ('lemniscate', 'unicycle'), ('line', 'unicycle'),
+                                           ('waypoints', 'unicycle')])
+def test_every_path_kind_is_built_from_its_keys_and_auto_picks_the_loop(kind, tracker):
+    """desired.path names the kind; auto: chained while |u_d1| >= 0.2 rad/s, else unicycle."""
+    values = controller_values(load_scenario(paper_scenario_path()))
+    values.update({'desired.path': kind, 'desired.a': 2.0, 'desired.b': 1.5})
+    _, reference, _ = law_from_values(values)
+    assert type(reference.path).__name__.lower() == {'waypoints': 'waypoints'}.get(kind, kind)
+    assert reference.tracker == tracker
+
+
+def test_a_circle_off_the_origin_is_the_papers_reference_about_its_centre():
+    """The chained form is taken about the path's centre: zeta_d = (w t, R, 0), u_d = (w, 0)."""
+    values = controller_values(load_scenario(paper_scenario_path()))
+    values.update({'desired.center_x': 3.0, 'desired.center_y': -4.0})
+    _, reference, _ = law_from_values(values)
+    assert reference.path.origin == (3.0, -4.0)
+    assert reference.zeta(1.3) == ((1.3, 2.0, 0.0), (1.0, 0.0))
+    assert reference.desired_q(0.0)[:3] == (5.0, -4.0, 0.0)
 
 
 def test_ramp_moves_at_its_rate_and_stops_at_the_target():

@@ -42,6 +42,7 @@ from mobman_control.law_setup import law_setup
 from mobman_control.measurement import Measurement
 from mobman_control.measurement import MeasurementError
 from mobman_control.params import load_config
+from mobman_control.paths import PathError
 from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import paper_scenario_path
 from mobman_sim.share import package_file
@@ -149,10 +150,16 @@ def test_surface_gradient_at_the_estimate_bounds_and_tip_far_out(name, w, x, y):
 
 
 @config_names
-@pytest.mark.parametrize('rate', [0.0, 1e-12, -1e-12, 1e-300])
+@pytest.mark.parametrize('rate', [1e-12, -1e-12, 1e-300])
 def test_reference_rate_to_zero(name, rate):
-    """u_d1 -> 0 (the circle's rate 0 or tiny): the chained form loses its excitation."""
-    run(CONFIGS[name], reference=Reference(radius=2.0, rate=rate), steps=200)
+    """u_d1 -> 0 (the circle's rate tiny): the chained form loses its excitation."""
+    run(CONFIGS[name], reference=Reference.circle(radius=2.0, rate=rate), steps=200)
+
+
+def test_a_circle_that_does_not_turn_is_refused():
+    """Rate 0 is no circle: refused where the path is built, naming the key."""
+    with pytest.raises(PathError, match='^rate: must not be 0'):
+        Reference.circle(radius=2.0, rate=0.0)
 
 
 @config_names

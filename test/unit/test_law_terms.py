@@ -32,11 +32,13 @@ from mobman_control.law import ForceMotionLaw, Reference
 from mobman_control.law_state import LawState
 from mobman_control.measurement import Measurement
 from mobman_control.params import make_config, paper_values
+from mobman_control.surface_models import Paraboloid
 import numpy as np
 import pytest
 
 G = kin.Geometry()
 REF = Reference()
+PARABOLOID = Paraboloid()    # the paper's surface about the origin: S_Phi = 2 diag(chi_x, chi_y)
 DEFAULT = make_config()
 PAPER = make_config(paper_values())
 
@@ -81,11 +83,11 @@ def test_chained_errors_match_the_matrix_form_and_the_paper():
         _close(u_law, kin.u_from_q_dot(q, q_dot))                         # (7)
         _close(u_law, u, 1e-9)                                            # no side slip
         # (28), (39) on the circle: zeta_d = (w t, R, 0), u_d = (w, 0)
-        e1 = (q[2] - REF.rate * t + math.pi) % (2.0 * math.pi) - math.pi
-        e2, e3 = zeta2 - REF.radius, z3
+        e1 = (q[2] - REF.path.rate * t + math.pi) % (2.0 * math.pi) - math.pi
+        e2, e3 = zeta2 - REF.path.radius, z3
         _close(e, (e1, e2, e3), 1e-9)
         _close(e_arm, (q[3] - REF.theta1, q[4] - REF.theta2))
-        ud1, k2 = REF.rate, p.k2
+        ud1, k2 = REF.path.rate, p.k2
         _close(s3, e3 + k2 * e2 * ud1)
         _close(a11, p.k1 * e1 + e2 * z3 + k2 * ud1 * s3 * z3, 1e-9)
         _close(eta_dot, -p.k0 * eta - a11, 1e-9)
@@ -142,11 +144,11 @@ def test_estimated_constraint_normal_j2_and_l_perpendicular():
         l_prev, jcal_prev, h = tuple(rng.normal(size=4)), rng.normal(), 1e-3
         (cx, cy, jz, grad_norm, n, j2, l_row, jcal, l_dot,
          jcal_dot) = terms.estimated_constraint(tuple(q), c, s, zeta2, w1, w2, l_prev,
-                                                jcal_prev, h, G)
-        _close((cx, cy), kin.tip_position(q, G)[:2])
+                                                jcal_prev, h, G, PARABOLOID)
+        _close((cx, cy), 2.0 * kin.tip_position(q, G)[:2])                # s = 2 chi
         j_zeta = _j_zeta(jz)
         _close(j_zeta, kin.tip_jacobian_u(q, G), 1e-12)
-        grad = np.array([2.0 * w1 * cx, 2.0 * w2 * cy, 1.0])              # of the estimate
+        grad = np.array([w1 * cx, w2 * cy, 1.0])                          # of the estimate
         _close(grad_norm, np.linalg.norm(grad))
         _close(n, grad / np.linalg.norm(grad))
         _close(j2, np.array(n) @ j_zeta)                                  # J2 = n J_zeta
@@ -162,7 +164,7 @@ def test_constraint_rates_are_zero_on_the_first_step_and_at_h_zero():
     c, s = math.cos(q[2]), math.sin(q[2])
     for l_prev, jcal_prev, h in ((None, None, 1e-3), ((1.0, 2.0, 3.0, 4.0), 5.0, 0.0)):
         out = terms.estimated_constraint(q, c, s, q[0] * c + q[1] * s, 0.05, 0.05, l_prev,
-                                         jcal_prev, h, G)
+                                         jcal_prev, h, G, PARABOLOID)
         assert out[8] == (0.0, 0.0, 0.0, 0.0) and out[9] == 0.0
 
 
@@ -171,7 +173,7 @@ def test_j2_a2_is_floored_when_the_stroke_is_horizontal():
     q = (1.0, 0.5, 0.3, 1.5, 0.0, 0.1)
     c, s = math.cos(q[2]), math.sin(q[2])
     out = terms.estimated_constraint(q, c, s, q[0] * c + q[1] * s, 0.0, 0.0, None, None,
-                                     1e-3, G)
+                                     1e-3, G, PARABOLOID)
     j2, l_row, jcal = out[5], out[6], out[7]
     assert j2[4] == 0.0 and jcal == 1000.0
     _close(l_row, np.array(j2[:4]) / 1e-3)
@@ -267,7 +269,7 @@ def _contact_geometry(rng):
     c, s = math.cos(q[2]), math.sin(q[2])
     w1, w2 = rng.uniform(0.001, 0.5, 2)
     return terms.estimated_constraint(tuple(q), c, s, q[0] * c + q[1] * s, w1, w2, None,
-                                      None, 1e-3, G), (w1, w2)
+                                      None, 1e-3, G, PARABOLOID), (w1, w2)
 
 
 def test_omega_hat_rate_and_tau_h():
@@ -282,7 +284,7 @@ def test_omega_hat_rate_and_tau_h():
             omega_hat_dot, tau_h = terms.surface_compensation(
                 cx, cy, jz, tuple(n), tuple(e_f), tuple(sigma), sig_norm, e_lam, omega_hat, p)
             j_zeta = _j_zeta(jz)
-            jz_norm, s_phi = np.linalg.norm(j_zeta), 2.0 * max(abs(cx), abs(cy))
+            jz_norm, s_phi = np.linalg.norm(j_zeta), max(abs(cx), abs(cy))
             _close(omega_hat_dot, 0.5 * sig_norm * jz_norm * s_phi ** 2)  # (42)
             if not use_tau_h:
                 assert tuple(tau_h) == (0.0,) * 5
@@ -298,13 +300,13 @@ def test_surface_rate_41():
     for _ in range(100):
         (cx, cy, jz, grad_norm, _, _, _, _, _, _), _ = _contact_geometry(rng)
         sigma, lam = rng.normal(size=5), rng.uniform(0.0, 20.0)
-        s_phi = np.array([[2.0 * cx, 0.0], [0.0, 2.0 * cy], [0.0, 0.0]])
+        s_phi = np.array([[cx, 0.0], [0.0, cy], [0.0, 0.0]])
         _close(terms.surface_rate_41(cx, cy, jz, grad_norm, lam, tuple(sigma)),
                lam / grad_norm * s_phi.T @ _j_zeta(jz) @ sigma)
 
 
-def _normal(w, cx, cy):
-    grad = np.array([2.0 * w[0] * cx, 2.0 * w[1] * cy, 1.0])
+def _normal(w, sx, sy):
+    grad = np.array([w[0] * sx, w[1] * sy, 1.0])
     return grad / np.linalg.norm(grad)
 
 
@@ -437,31 +439,32 @@ def test_integrate_filters_euler_and_anti_windup():
 
 def test_integrate_estimates_projects_to_the_bounds():
     p = DEFAULT                                  # adaptive_projection, saturate_efforts
+    WB = p.surface_bounds                        # noqa: N806 - the paraboloid's interval
     h, leak = 0.1, 0.5
     rng = np.random.default_rng(15)
     for _ in range(100):                         # each entry below, inside or above
         c_hat = rng.uniform(0.0, 101.0, 5)
         c_hat_dot = rng.normal(scale=20.0, size=5)
         c_new = terms.integrate_estimates(h, tuple(c_hat), tuple(c_hat_dot), leak, 0.1, 0.1,
-                                          (0.0, 0.0), 0.0, 0.0, False, p)[0]
+                                          (0.0, 0.0), 0.0, 0.0, False, WB, p)[0]
         _close(c_new, np.clip(c_hat + h * c_hat_dot, p.c_hat_min, p.c_hat_max))
     c_hat, c_hat_dot = (0.5, 1.0, 99.5, 2.0, 3.0), (-5.0, 1.0, 10.0, 2.0, -1.0)
     lo, hi = p.surface_bounds
     c_new, w1, w2, omega = terms.integrate_estimates(
-        h, c_hat, c_hat_dot, leak, 0.45, 0.01, (1.0, -1.0), 0.95, 2.0, False, p)
+        h, c_hat, c_hat_dot, leak, 0.45, 0.01, (1.0, -1.0), 0.95, 2.0, False, WB, p)
     assert c_new[0] == p.c_hat_min and c_new[2] == p.c_hat_max
     assert (w1, w2, omega) == (hi, lo, p.omega_hat_max)
     assert terms.integrate_estimates(h, c_hat, c_hat_dot, leak, 0.01, 0.45, (-1.0, 1.0), 0.5,
-                                     2.0, False, p)[1:] == (lo, hi, 0.7)
+                                     2.0, False, WB, p)[1:] == (lo, hi, 0.7)
     # saturated: c_hat may decay by its leakage but not grow
     c_new = terms.integrate_estimates(h, c_hat, c_hat_dot, leak, 0.1, 0.1, (0.0, 0.0), 0.0,
-                                      0.0, True, p)[0]
+                                      0.0, True, WB, p)[0]
     grow = np.minimum(c_hat_dot, -leak * np.array(c_hat))
     _close(c_new, np.clip(np.add(c_hat, h * grow), p.c_hat_min, p.c_hat_max))
     # without projection nothing is clipped
     free = p.replace(adaptive_projection=False)
     c_new, w1, w2, omega = terms.integrate_estimates(
-        h, c_hat, c_hat_dot, leak, 0.45, 0.01, (1.0, -1.0), 0.95, 2.0, False, free)
+        h, c_hat, c_hat_dot, leak, 0.45, 0.01, (1.0, -1.0), 0.95, 2.0, False, WB, free)
     _close(c_new, np.add(c_hat, np.multiply(h, c_hat_dot)))
     _close((w1, w2, omega), (0.55, -0.09, 1.15))
 

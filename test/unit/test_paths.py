@@ -30,6 +30,7 @@ chained form of q_d, and every bad path_from_dict input naming its key.
 """
 
 import math
+import random
 import struct
 from types import SimpleNamespace
 
@@ -37,7 +38,6 @@ from conftest import examples
 from hypothesis import given
 from hypothesis import settings
 from hypothesis import strategies as st
-from mobman_control.law import Reference
 from mobman_control.law_terms import chained_errors
 from mobman_control.paths import Circle
 from mobman_control.paths import Ellipse
@@ -46,6 +46,7 @@ from mobman_control.paths import Line
 from mobman_control.paths import path_from_dict
 from mobman_control.paths import PathError
 from mobman_control.paths import Waypoints
+from mobman_control.reference import Reference
 import pytest
 
 H = 1e-5          # finite-difference step (s)
@@ -150,11 +151,12 @@ def test_chained_reference_obeys_the_chained_form(name, fraction):
 
 @pytest.mark.parametrize('name', sorted(PATHS))
 def test_chained_reference_is_the_chained_form_of_the_pose(name):
-    """zeta_d = T1 q_d, u_d1 = omega_d, u_d2 = v_d - zeta_d2 u_d1, at sample times."""
+    """zeta_d = T1 (q_d - origin), u_d1 = omega_d, u_d2 = v_d - zeta_d2 u_d1, at sample times."""
     path = PATHS[name]
     for i in range(50):
         t = sample_time(path, i / 49)
         x, y, th = path.pose(t)
+        x, y = x - path.origin[0], y - path.origin[1]
         v, w = path.velocity(t)
         (zd1, zd2, zd3), (ud1, ud2), _ = path.chained(t)
         c, s = math.cos(th), math.sin(th)
@@ -172,7 +174,7 @@ def bits(x):
 def test_circle_about_the_origin_is_the_laws_reference_bit_for_bit(radius, rate, t):
     """Circle(0, 0, R, w).chained(t) gives the very floats of Reference.zeta(t)."""
     zeta, ud, ud1_dot = Circle(0.0, 0.0, radius, rate).chained(t)
-    zeta_ref, ud_ref = Reference(radius=radius, rate=rate).zeta(t)
+    zeta_ref, ud_ref = Reference.circle(radius=radius, rate=rate).zeta(t)
     assert zeta == zeta_ref and ud == ud_ref and ud1_dot == 0.0
     assert [bits(x) for x in (*zeta, *ud)] == [bits(x) for x in (*zeta_ref, *ud_ref)]
 
@@ -310,22 +312,68 @@ def test_waypoint_heading_is_continuous_over_a_full_turn():
     assert th[-1] - th[0] > 1.5 * math.pi
 
 
+LOOP_GAINS = SimpleNamespace(k0=5.0, k1=6.0, k2=1.0, k3=1.0, k_x=2.0, k_y=8.0, k_theta=4.0,
+                             bound_references=False, speed_max=2.5, lateral_accel_max=3.0,
+                             k_a=(1.0, 1.0), k_u1=(1.0, 1.0))
+
+
+@pytest.mark.parametrize('tracker', ['chained', 'unicycle'])
 @pytest.mark.parametrize('name', sorted(PATHS))
-def test_the_laws_chained_form_of_q_d_is_the_reference(name):
-    """A robot exactly on the path: the law's e and u~ of the base are zero."""
+def test_the_laws_chained_form_of_q_d_is_the_reference(name, tracker):
+    """A robot exactly on the path: the law's e and u~ of the base are zero, either loop."""
     path = PATHS[name]
-    p = SimpleNamespace(k0=5.0, k1=6.0, k2=1.0, k3=1.0, bound_references=False,
-                        speed_max=2.5, lateral_accel_max=3.0, k_a=(1.0, 1.0), k_u1=(1.0, 1.0))
+    ref = Reference(path=path, theta1=0.0, theta2=0.0, tracker=tracker)
     for i in range(20):
         t = sample_time(path, i / 19)
         x, y, th = path.pose(t)
         v, w = path.velocity(t)
-        ref = SimpleNamespace(zeta=lambda _: path.chained(t)[:2], theta1=0.0, theta2=0.0)
         q_dot = (-v * math.sin(th), v * math.cos(th), w, 0.0, 0.0, 0.0)
-        out = chained_errors((x, y, th, 0.0, 0.0, 0.0), q_dot, t, ref, 0.0, (0.0,) * 4, p)
+        out = chained_errors((x, y, th, 0.0, 0.0, 0.0), q_dot, t, ref, 0.0, (0.0,) * 4,
+                             LOOP_GAINS)
         e, u_t = out[5], out[10]
         assert max(abs(z) for z in e) < 1e-12
         assert abs(u_t[0]) < 1e-12 and abs(u_t[1]) < 1e-12
+
+
+# The waypoints' time law is C2: omega_d_ddot, in the chained loop's u_r_dot, jumps at
+# every cell of it, so a difference across a cell sees neither side: the chained loop's
+# rate is checked on the C3 paths (auto never runs it on waypoints, which stop).
+RATE_CASES = [(name, tracker) for name in sorted(PATHS) for tracker in ('chained', 'unicycle')
+              if not (tracker == 'chained' and isinstance(PATHS[name], Waypoints))]
+
+
+@pytest.mark.parametrize('name, tracker', RATE_CASES)
+def test_the_rate_of_u_r_is_its_derivative_along_the_motion_on_every_path(name, tracker):
+    """
+    u_r_dot of the base, analytic, is d u_r / dt along the measured motion, off the path.
+
+    Central differences over +-1e-6 s of u_r as the state moves along its
+    rates (eta by its eta_dot): the terms in u_d1_dot, u_d1_ddot and u_d2_dot
+    of the general reference are checked here (they vanish on a circle).
+    """
+    path = PATHS[name]
+    ref = Reference(path=path, theta1=0.0, theta2=0.0, tracker=tracker)
+    rng = random.Random(7)
+    d = 1e-6
+    for i in range(12):
+        t = sample_time(path, (i + 0.5) / 12)
+        if near_knot(path, t):
+            continue
+        x, y, th = path.pose(t)
+        q = [x + rng.uniform(-0.3, 0.3), y + rng.uniform(-0.3, 0.3),
+             th + rng.uniform(-0.3, 0.3), 0.1, 0.2, 0.0]
+        v, w = rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)
+        q_dot = [-v * math.sin(q[2]), v * math.cos(q[2]), w, 0.0, 0.0, 0.0]
+        eta = rng.uniform(-0.2, 0.2)
+        out = chained_errors(tuple(q), q_dot, t, ref, eta, (0.0,) * 4, LOOP_GAINS)
+        eta_dot, u_r_dot = out[9], out[13]
+
+        def u_r_at(k, q=q, q_dot=q_dot, t=t, eta=eta, eta_dot=eta_dot):
+            q_k = tuple(a + k * d * b for a, b in zip(q, q_dot))
+            return chained_errors(q_k, q_dot, t + k * d, ref, eta + k * d * eta_dot,
+                                  (0.0,) * 4, LOOP_GAINS)[11]
+        numeric = [(a - b) / (2.0 * d) for a, b in zip(u_r_at(1), u_r_at(-1))]
+        assert close(u_r_dot[0], numeric[0], 1e-5) and close(u_r_dot[1], numeric[1], 1e-5)
 
 
 GOOD = {

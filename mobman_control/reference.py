@@ -1,0 +1,103 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The task the law tracks: a path of the base, the arm pose, lambda_d, the surface model.
+
+``Reference.path`` is a mobman_control.paths.Path (q_d(t) and its
+chained-form reference about ``path.origin``), ``surface`` a
+mobman_control.surface_models model, ``tracker`` the base loop that follows
+the path:
+
+* ``chained``: the paper's loop (28), (39) on the chained form. Its V1
+  decreases as -k2 u_d1^2 s2^2 in zeta_2: it needs a reference that keeps
+  turning (|u_d1| bounded away from 0: circles, ellipses);
+* ``unicycle``: a tracker on the path's pose errors that needs forward
+  motion but no turning (lines, stops, figure eights, waypoints), beyond the
+  paper (docs/theory.md, "Paths that do not turn").
+
+:func:`choose_tracker` resolves ``auto`` from the path's smallest |u_d1|.
+"""
+
+from dataclasses import dataclass, field
+import math
+
+from .paths import Circle
+from .surface_models import Paraboloid
+
+TRACKERS = ('auto', 'chained', 'unicycle')
+
+
+class TaskError(ValueError):
+    """A task the law cannot track; the message starts with the offending key."""
+
+
+def choose_tracker(choice, path, min_yaw_rate):
+    """
+    Return 'chained' or 'unicycle' for the path under choice ('auto', 'chained', 'unicycle').
+
+    auto takes the chained loop when the path's |u_d1| stays at or above
+    min_yaw_rate (rad/s) over its span, else the unicycle tracker, for the
+    whole run. An explicit 'chained' on a path that turns slower than
+    min_yaw_rate is refused (TaskError): the loop would not converge there.
+    """
+    if choice not in TRACKERS:
+        raise TaskError(f'desired.tracker: must be one of {", ".join(TRACKERS)}, '
+                        f'got {choice!r}')
+    if choice == 'unicycle':
+        return choice
+    turning = path.bounds().min_ud1
+    if turning >= min_yaw_rate:
+        return 'chained'
+    if choice == 'chained':
+        raise TaskError(f'desired.tracker: the chained-form loop needs a path that keeps '
+                        f'turning (|u_d1| >= desired.tracker_min_yaw_rate = {min_yaw_rate:g} '
+                        f'rad/s); this one turns as slowly as {turning:.3g} rad/s: use auto '
+                        'or unicycle')
+    return 'unicycle'
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The desired motion and force: a path of the axle centre, arm pose, lambda_d."""
+
+    path: object = field(default_factory=lambda: Circle(0.0, 0.0, 2.0, 1.0))
+    theta1: float = 0.5 * math.pi
+    theta2: float = 0.5 * math.pi
+    force: float = 10.0       # lambda_d (N)
+    surface: object = field(default_factory=Paraboloid)
+    tracker: str = 'chained'
+
+    @classmethod
+    def circle(cls, radius=2.0, rate=1.0, **kwargs):
+        """Return the reference of the circle about the origin (the paper's task)."""
+        return cls(path=Circle(0.0, 0.0, radius, rate), **kwargs)
+
+    def zeta(self, t):
+        """Return zeta_d and u_d = (u_d1, u_d2) of the chained form, about path.origin."""
+        return self.path.chained(t)[:2]
+
+    def summary(self):
+        """Return one line naming the path, its base loop and the surface model."""
+        path = self.path
+        name = type(path).__name__.lower()
+        where = ', '.join(f'{v:g}' if isinstance(v, float) else str(v) for v in path.key
+                          if not isinstance(v, tuple))
+        return (f'{name} ({where}) on the {self.tracker} loop, surface model '
+                f'{self.surface.kind}')
+
+    def desired_q(self, t):
+        """Return q_d = (x_d, y_d, theta_d, theta1_d, theta2_d) at t."""
+        x, y, th = self.path.pose(t)
+        return x, y, th, self.theta1, self.theta2
