@@ -106,15 +106,16 @@ class ReducedModel:
                 out[iq] = value
         return out
 
-    def velocity_map(self, q):
+    def velocity_map(self, q, origin=(0.0, 0.0)):
         """
         Return S(q) (nv x 5): the model's velocity S u for the reduced velocity u.
 
         The platform moves along f = (-sin theta, cos theta) at v = u2 + zeta2 u1
-        and turns at w = u1; each wheel rolls at (v -/+ l w) / r.
+        and turns at w = u1; each wheel rolls at (v -/+ l w) / r. zeta2 is taken
+        about origin, the point the law's chained form is written about.
         """
         g = self.geometry
-        x, y, th = float(q[0]), float(q[1]), float(q[2])
+        x, y, th = float(q[0]) - origin[0], float(q[1]) - origin[1], float(q[2])
         c, s = math.cos(th), math.sin(th)
         zeta2 = x * c + y * s
         out = np.zeros((self.nv, 5))
@@ -128,10 +129,10 @@ class ReducedModel:
             out[iv, 2 + k] = 1.0
         return out
 
-    def velocity_map_rate(self, q, u):
+    def velocity_map_rate(self, q, u, origin=(0.0, 0.0)):
         """Return S_dot(q, u) u (nv): the model's acceleration when u_dot = 0."""
         g = self.geometry
-        x, y, th = float(q[0]), float(q[1]), float(q[2])
+        x, y, th = float(q[0]) - origin[0], float(q[1]) - origin[1], float(q[2])
         c, s = math.cos(th), math.sin(th)
         zeta2, z3 = x * c + y * s, -x * s + y * c
         u0, u1 = float(u[0]), float(u[1])
@@ -142,18 +143,18 @@ class ReducedModel:
         out[vl] = out[vr] = z3 * u0 * u0 / g.r
         return out
 
-    def inverse_dynamics(self, q, u, a):
+    def inverse_dynamics(self, q, u, a, origin=(0.0, 0.0)):
         """Return S^T rnea(q, S u, S a + S_dot u) (5): M a + n(q, u) in u's coordinates."""
-        s_map = self.velocity_map(q)
+        s_map = self.velocity_map(q, origin)
         tau = self._pin.rnea(self.model, self.data, self.configuration(q), s_map @ np.asarray(u),
-                             s_map @ np.asarray(a) + self.velocity_map_rate(q, u))
+                             s_map @ np.asarray(a) + self.velocity_map_rate(q, u, origin))
         return s_map.T @ tau
 
-    def mass_matrix(self, q):
+    def mass_matrix(self, q, origin=(0.0, 0.0)):
         """Return the reduced inertia S^T M S (5x5) at q."""
         m = self._pin.crba(self.model, self.data, self.configuration(q))
         m = np.triu(m) + np.triu(m, 1).T
-        s_map = self.velocity_map(q)
+        s_map = self.velocity_map(q, origin)
         return s_map.T @ m @ s_map
 
 
@@ -265,13 +266,14 @@ class ComputedTorqueLaw:
         (c, s, zeta2, z3, u, e, e_arm, a11, s3, eta_dot, u_t, u_r, r,
          u_r_dot) = chained_errors(q, q_dot, t, ref, st.eta, mu, p)
         (_, _, _, _, n, j2, l_row, jcal, l_dot, _) = estimated_constraint(
-            q, c, s, zeta2, self.surface, self.surface, st.l_row_prev, st.jcal4_prev, h, g)
+            q, c, s, zeta2, self.surface, self.surface, st.l_row_prev, st.jcal4_prev, h, g,
+            ref.surface)
         st.l_row_prev, st.jcal4_prev = l_row, jcal
         lam, e_lam, in_contact, _, vt_dot = force_terms(f, n, j2, vt, ref.force, p)
         sigma, v, v_dot4, sig_norm = hybrid_signals(r, u_r, u_r_dot, l_row, l_dot, vt, vt_dot)
         v_dot = (u_r_dot[0], u_r_dot[1], u_r_dot[2] - vt_dot[0], u_r_dot[3] - vt_dot[1],
                  v_dot4)                                       # v = L u_r - vartheta (32)
-        model = self.model.inverse_dynamics(q, u, v_dot).tolist()
+        model = self.model.inverse_dynamics(q, u, v_dot, ref.path.origin).tolist()
         tau_unsat, st.out_of_contact, approaching = control_efforts(
             sigma, 0.0, a11, s3, j2, u, e_lam, st.force_integral, in_contact,
             st.out_of_contact, h, [-m for m in model], zeta2, ref.force, g, p)

@@ -97,11 +97,11 @@ def _pd_by_hand(config, g, ref, t, q, q_dot, force):
     x, y, th, th1, th2, _ = q
     c, s = math.cos(th), math.sin(th)
     zeta2, zeta3 = x * c + y * s, -x * s + y * c
-    w = ref.rate
-    e1, e2, e3 = kin.wrap_angle(th - w * t), zeta2 - ref.radius, zeta3
+    (th_d, zeta2_d, zeta3_d), (w, ud2), _ = ref.path.chained(t)   # a circle about (0, 0)
+    e1, e2, e3 = kin.wrap_angle(th - th_d), zeta2 - zeta2_d, zeta3 - zeta3_d
     s3 = e3 + config.k2 * e2 * w
     a11 = config.k1 * e1 + e2 * zeta3 + config.k2 * w * s3 * zeta3
-    u_ref = np.array([w, -e2 * w - config.k3 * s3 - config.k2 * w * w * e3,
+    u_ref = np.array([w, ud2 - e2 * w - config.k3 * s3 - config.k2 * w * w * e3,
                       -config.k_a[0] * (th1 - ref.theta1), -config.k_a[1] * (th2 - ref.theta2)])
     u = kin.u_from_q_dot(q, q_dot)
     chi = kin.tip_position(q, g)
@@ -123,9 +123,9 @@ def test_the_pd_laws_efforts_are_its_equations_for_known_errors(paper):
     rng = np.random.default_rng(5)
     for _ in range(20):
         t = rng.uniform(0.0, 6.0)
-        a = reference.rate * t
-        q = np.array([2.02 * math.cos(a) + 0.01, 2.02 * math.sin(a) - 0.01,
-                      a + rng.normal(0, 0.03), 0.5 * math.pi + rng.normal(0, 0.02),
+        x_d, y_d, th_d = reference.path.pose(t)
+        q = np.array([1.01 * x_d + 0.01, 1.01 * y_d - 0.01,
+                      th_d + rng.normal(0, 0.03), 0.5 * math.pi + rng.normal(0, 0.02),
                       0.5 * math.pi + rng.normal(0, 0.02), 0.1])
         q_dot = kin.q_dot_map(q) @ np.array([1.0, -2.0, 0.01, -0.02, 0.0])
         force = np.array([0.3, -0.2, 9.0 + rng.normal()])
@@ -193,6 +193,18 @@ def test_the_model_term_is_pinocchios_inverse_dynamics(paper, model):
         assert abs(rest[3]) > 0.1                   # theta2 holds the arm's weight
 
 
+def test_the_model_term_is_written_about_the_paths_origin(model):
+    """About an origin o, the model term at q is the one at q - o about (0, 0)."""
+    rng = np.random.default_rng(19)
+    for _ in range(5):
+        q, _, u = _state(rng)
+        a, origin = rng.normal(size=5), tuple(rng.uniform(-3.0, 3.0, 2))
+        shifted = q - np.array([origin[0], origin[1], 0.0, 0.0, 0.0, 0.0])
+        np.testing.assert_allclose(model.inverse_dynamics(q, u, a, origin),
+                                   model.inverse_dynamics(shifted, u, a), rtol=1e-9,
+                                   atol=1e-9)
+
+
 def test_the_model_has_the_simulators_inertias(paper, model):
     """
     The kinetic and potential energies of the model are the simulator's.
@@ -258,7 +270,7 @@ def test_the_computed_torque_efforts_are_the_pd_laws_plus_the_model_term(paper, 
         law = make_law(ct, geometry, reference, dt, urdf=urdf, surface=alpha)
         seen = []
         real = law.model.inverse_dynamics
-        law.model.inverse_dynamics = lambda q_, u_, a_: seen.append(a_) or real(q_, u_, a_)
+        law.model.inverse_dynamics = lambda q_, u_, a_, o_: seen.append(a_) or real(q_, u_, a_, o_)
         tau_ct = law.step(meas)
         tau_pd = ForceMotionLaw(pd, geometry, reference, dt).step(meas)
         term = _reduced_dynamics(model, q, u, np.array(seen[0]))
