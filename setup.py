@@ -48,6 +48,7 @@ setup(
         'console_scripts': [
             'sim = mobman_ros.sim_node:main',
             'controller = mobman_ros.controller_node:main',
+            'recorder = mobman_ros.bag_recorder:main',
             'mobman-experiment = mobman_experiment.cli:main',
             'mobman-demo = mobman_experiment.demo:main',
             'mobman-bench = mobman_experiment.bench:main',

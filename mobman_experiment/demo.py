@@ -33,6 +33,7 @@ the rows and turns them into the runner's records.
 
 import argparse
 import os
+import signal
 import sys
 import tempfile
 import time
@@ -228,10 +229,55 @@ def write_controller_task(scenario_path, path):
     return path
 
 
+class Interrupted(Exception):
+    """The run was asked to stop by SIGINT or SIGTERM."""
+
+
+class Interruption:
+    """
+    SIGINT and SIGTERM as a request to stop the run (the first one counts).
+
+    The run checks :meth:`requested` between two turns of its spin loop and
+    raises :class:`Interrupted` there, never inside a callback (a bag being
+    written stays whole); the clean-up then stops both nodes (SIGINT, their
+    own clean shutdown) and closes the bag, and a second Ctrl-C cannot cut it
+    short and leave the nodes running. Python's default SIGTERM would end
+    the demo at once and leave them orphaned.
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self):
+        """Install the handlers (restore() puts the previous ones back)."""
+        self.signum = None
+        self._previous = {s: signal.signal(s, self._on_signal) for s in self.SIGNALS}
+
+    def _on_signal(self, signum, frame):
+        if self.signum is None:
+            self.signum = signum
+
+    def requested(self):
+        """Return True once a signal has asked to stop."""
+        return self.signum is not None
+
+    def restore(self):
+        """Put the previous handlers back."""
+        for s, handler in self._previous.items():
+            signal.signal(s, handler)
+
+
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
-                 progress=False, log_dir=None, sim_params=None, dt=None, recorder=None):
+                 progress=False, log_dir=None, sim_params=None, dt=None, recorder=None,
+                 bag=None, exits=None, stop_requested=None):
     """
     Run ``steps`` lockstep control steps over DDS; return (TopicRecorder, info dict).
+
+    bag: a new folder to record every topic of the run into (a rosbag2 MCAP
+    bag, :class:`mobman_ros.bag_recorder.BagRecorder`); the info's
+    ``bag_counts`` then holds the messages written per (topic, type).
+    exits: a dict that gets the nodes' exit statuses once they are stopped.
+    stop_requested(): true to end the run early (:class:`Interrupted` is
+    raised, after the nodes are stopped and the bag closed).
 
     sim_params: a ros__parameters file for the simulator (e.g. its faults).
     Without dt the run lasts until ``steps`` steps are answered; with dt (s)
@@ -251,8 +297,30 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
             return recorder.steps_recorded()
         return min(steps, int(round(recorder.last_stamp / (dt * 1e9))) + 1)
 
+    bagged = []
+
     def subscribe(node):
+        if bag is not None:
+            # before the observer's own subscriptions: once the simulator has
+            # matched those (it waits for ~/ground_truth's), it has the bag's too
+            from mobman_ros.bag_recorder import BagRecorder
+            bagged.append(BagRecorder(node, bag, custom_data={
+                'scenario': scenario_path, 'controller': controller_yaml,
+                'recorded_by': 'mobman-demo'}))
         return subscribe_rows(node, recorder.on_state, recorder.on_truth)[0]
+
+    scanned = [time.monotonic()]
+
+    def check_stop():
+        if stop_requested is not None and stop_requested():
+            raise Interrupted('stop requested')
+
+    def done():
+        check_stop()
+        if bagged and time.monotonic() - scanned[0] > 1.0:
+            scanned[0] = time.monotonic()
+            bagged[0].discover()          # topics other than the package's own
+        return recorded() >= steps
 
     last_pct = [-1]
 
@@ -267,6 +335,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     until = []
 
     def truth_on_its_way():
+        check_stop()
         # the ground truth of the last steps may still be on its way
         if not until:
             if last_ns is None:
@@ -285,22 +354,75 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
         task = write_controller_task(scenario_path, os.path.join(task_dir.name, 'task.yaml'))
         try:
             run = run_lockstep(scenario_path, controller_yaml, subscribe,
-                               lambda: recorded() >= steps, task_params=task,
+                               done, task_params=task,
                                domain_id=domain_id,
                                sim_params=sim_params, logs=logs, timeout=timeout,
                                on_period=show_progress if progress else None,
-                               settle=truth_on_its_way, node_name='demo_recorder')
+                               settle=truth_on_its_way, node_name='demo_recorder',
+                               drain=(lambda ex: drain_bag(ex, bagged[0])) if bag else None,
+                               exits=exits)
         except TimeoutError:
             raise TimeoutError(f'{recorded()} of {steps} steps in {timeout} s') from None
     finally:
         for f in logs.values():
             f.close()
         task_dir.cleanup()
+        bag_counts = bagged[0].close() if bagged else None
     if progress:
         sys.stderr.write('\n')
     info = {'steps_requested': steps, 'wall_seconds': run['wall_seconds'],
             'lockstep_rate_hz': recorder.rate()}
+    if bag_counts is not None:
+        info['bag_counts'] = bag_counts
     return recorder, info
+
+
+def drain_bag(executor, bag, quiet=0.3, longest=5.0):
+    """
+    Spin until the bag has had no message for ``quiet`` s (at most ``longest`` s).
+
+    Called once both nodes have exited: what they published last (the
+    simulator's final ground truth, the last command) is still in the
+    recorder's queues.
+    """
+    start = last = time.monotonic()
+    seen = bag.messages
+    while executor.context.ok():
+        executor.spin_once(timeout_sec=0.05)
+        now = time.monotonic()
+        if bag.messages != seen:
+            seen, last = bag.messages, now
+        elif now - last >= quiet or now - start >= longest:
+            break
+    if executor.context.ok():
+        bag.take_pending()
+
+
+def prepare_bag_folder(path):
+    """
+    Make way for a new bag at path: remove an old bag there; InputError if it is not one.
+
+    A bag folder holds metadata.yaml and .mcap files only; anything else is
+    left alone and refused, so --bag never deletes a folder it did not write.
+    """
+    import shutil
+    if not os.path.exists(path):
+        return path
+    entries = os.listdir(path) if os.path.isdir(path) else None
+    if entries is None or any(e != 'metadata.yaml' and not e.endswith('.mcap') for e in entries):
+        raise InputError(f'--bag: {path} exists and is not a bag (left as it is)')
+    shutil.rmtree(path)
+    return path
+
+
+def interrupted(signum, exits, out, bag):
+    """Say how an interrupted run ended; return 128 + signum (the shell's convention)."""
+    name = signal.Signals(signum).name
+    ended = ', '.join(f'{n} {exits[n]}' for n in ('sim', 'controller') if n in exits)
+    kept = f'logs{" and the bag" if bag else ""} in {out}'
+    print(f'mobman-demo: stopped by {name}; the nodes exited with status '
+          f'{ended or "(not started)"}; no metrics written ({kept})', file=sys.stderr)
+    return 128 + signum
 
 
 def build_parser():
@@ -321,6 +443,9 @@ def build_parser():
     p.add_argument('--faults', default=None, metavar='YAML',
                    help='faults for the simulator node to inject, e.g. '
                    '"{force_noise_std: 0.5}" (its faults parameter; docs/reliability.md)')
+    p.add_argument('--bag', action='store_true',
+                   help='record every topic of the run into OUT/bag/ (a rosbag2 MCAP bag, '
+                   'as ros2 bag record -s mcap writes it; docs/outputs.md)')
     return p
 
 
@@ -336,6 +461,12 @@ def main(argv=None):
     duration = scenario.duration if args.duration is None else args.duration
     steps = int(round(duration / dt))
     os.makedirs(args.out, exist_ok=True)
+    bag = None
+    if args.bag:
+        try:
+            bag = prepare_bag_folder(os.path.join(os.path.abspath(args.out), 'bag'))
+        except InputError as exc:
+            return usage_error('mobman-demo', exc)
     sim_params = None
     if args.faults is not None:
         sim_params = write_sim_faults(os.path.join(args.out, 'sim_params.yaml'), args.faults)
@@ -353,17 +484,24 @@ def main(argv=None):
             feed(s, gt)
 
     streaming = StreamingRecorder(sink)
+    exits = {}
+    interruption = Interruption()
     try:
         _, info = run_over_ros(os.path.abspath(args.scenario),
                                os.path.abspath(args.controller), steps,
                                domain_id=args.domain_id, timeout=args.timeout,
                                progress=not args.no_progress and sys.stderr.isatty(),
                                log_dir=args.out, sim_params=sim_params, dt=dt,
-                               recorder=streaming)
-    except (RuntimeError, TimeoutError) as exc:
+                               recorder=streaming, bag=bag, exits=exits,
+                               stop_requested=interruption.requested)
+    except (RuntimeError, TimeoutError, Interrupted) as exc:
         rec.close()
-        print(f'mobman-demo: {exc} (logs in {args.out})', file=sys.stderr)
-        return 1
+        if interruption.signum is None:
+            print(f'mobman-demo: {exc} (logs in {args.out})', file=sys.stderr)
+            return 1
+        return interrupted(interruption.signum, exits, args.out, bag)
+    finally:
+        interruption.restore()
     streaming.finish()
     limits = [float(v) for v in scenario.effort_limits.as_list()]
     m = compute_metrics(rec, rec.summary(), alpha_true=scenario.surface.alpha,
@@ -378,6 +516,9 @@ def main(argv=None):
     m['lockstep_rate_hz'] = info['lockstep_rate_hz']
     m['steps_missing_ground_truth'] = counts['no_truth']
     m['steps_unanswered'] = steps - counts['rows']     # states lost (faults) or refused
+    if bag is not None:
+        m['bag'] = {'path': bag, 'messages': sum(info['bag_counts'].values()),
+                    'topics': {t: n for (t, _), n in sorted(info['bag_counts'].items())}}
     write_json(m, os.path.join(args.out, 'metrics.json'))
     rec.save_csv(os.path.join(args.out, 'timeseries.csv'))
     if not args.no_figures:

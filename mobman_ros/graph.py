@@ -122,7 +122,8 @@ def stop(proc, timeout=5.0):
 
 def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params=None,
                  domain_id=None, sim_params=None, logs=None, timeout=None, on_period=None,
-                 settle=None, settle_timeout=2.0, env=None, node_name='lockstep_observer'):
+                 settle=None, settle_timeout=2.0, env=None, node_name='lockstep_observer',
+                 drain=None, exits=None):
     """
     Run the two nodes in lockstep, observed, until ``done()``; return {'wall_seconds': ...}.
 
@@ -137,6 +138,9 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
     (default: the environment's); sim_params: a ros__parameters file of the
     simulator; logs: {'controller': file, 'sim': file} for their output
     (default: discarded); env: more environment of the processes.
+    drain(executor): called once both processes are stopped, before the
+    observer's context goes (to take what they sent last: a bag recorder).
+    exits: a dict that gets each process's exit status once it is stopped.
     wall_seconds runs from the simulator's start to the end of settling.
 
     Raises RuntimeError if a process exits or the controller does not come
@@ -195,6 +199,10 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
         for name in ('sim', 'controller'):
             if name in procs:
                 stop(procs[name])
+                if exits is not None:
+                    exits[name] = procs[name].returncode
+        if drain is not None and procs and context.ok():
+            drain(executor)
         context.try_shutdown()
 
 

@@ -1,0 +1,347 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Record topics into a rosbag2 bag (MCAP storage), as ``ros2 bag record -s mcap`` does.
+
+:class:`BagRecorder` puts raw (serialised) subscriptions on a node and writes
+each message's CDR bytes unchanged, with its arrival time, through the
+``rosbags`` writer: a folder holding ``metadata.yaml`` (rosbag2 version 9,
+Jazzy's) and one ``.mcap`` file whose schemas carry the full message
+definitions, so rosbag2, Foxglove and the mcap readers open it. mobman-demo
+attaches one to its observer node; :class:`RecorderNode` is the same
+recorder as a node of its own (``ros2 run mobman recorder --ros-args -p
+out:=DIR``; ``bag:=DIR`` of the launch file starts it).
+
+Nothing is lost on the recorder's side: every subscription is reliable (best
+effort only where a publisher offers no more) with a deep queue, and
+transient-local where every publisher is, so a late recorder still gets what
+those kept. The package's own topics (:data:`KNOWN_TOPICS`) are subscribed
+at once, before their publishers exist, so the first message of each is
+recorded too; any other topic is found by a scan of the graph every
+``discovery_period`` s.
+"""
+
+import importlib
+import os
+import sys
+import time
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy
+from rclpy.qos import HistoryPolicy
+from rclpy.qos import QoSProfile
+from rclpy.qos import ReliabilityPolicy
+
+#: Queue depth of every recording subscription.
+DEPTH = 10000
+
+#: The package's topics, as the launch file and mobman-demo wire them:
+#: name -> (type, durability of their publishers).
+KNOWN_TOPICS = {
+    '/clock': ('rosgraph_msgs/msg/Clock', DurabilityPolicy.VOLATILE),
+    '/sim/joint_states': ('sensor_msgs/msg/JointState', DurabilityPolicy.VOLATILE),
+    '/sim/odom': ('nav_msgs/msg/Odometry', DurabilityPolicy.VOLATILE),
+    '/sim/wrench': ('geometry_msgs/msg/WrenchStamped', DurabilityPolicy.VOLATILE),
+    '/sim/ground_truth': ('std_msgs/msg/Float64MultiArray', DurabilityPolicy.VOLATILE),
+    '/sim/effort_commands': ('std_msgs/msg/Float64MultiArray', DurabilityPolicy.VOLATILE),
+    '/controller/state': ('std_msgs/msg/Float64MultiArray', DurabilityPolicy.VOLATILE),
+    '/diagnostics': ('diagnostic_msgs/msg/DiagnosticArray', DurabilityPolicy.VOLATILE),
+    # rcl's log publisher keeps its last 1000 lines for late subscribers (Jazzy)
+    '/rosout': ('rcl_interfaces/msg/Log', DurabilityPolicy.TRANSIENT_LOCAL),
+    '/parameter_events': ('rcl_interfaces/msg/ParameterEvent', DurabilityPolicy.VOLATILE),
+}
+
+
+class BagError(ValueError):
+    """A bag that cannot be written (the folder exists, a type is unknown)."""
+
+
+def message_class(type_name):
+    """Return the Python class of a message type 'pkg/msg/Name'; BagError if none."""
+    try:
+        pkg, kind, name = type_name.split('/')
+        return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+    except (ValueError, ImportError, AttributeError):
+        raise BagError(f'message type {type_name} is not installed') from None
+
+
+def _qos_time(duration):
+    """Return an rclpy Duration as the rosbags QoS time (sec, nsec)."""
+    from rosbags.interfaces import QosTime
+    ns = duration.nanoseconds
+    return QosTime(ns // 1_000_000_000, ns % 1_000_000_000)
+
+
+def offered_qos(profile):
+    """Return an rclpy QoSProfile as the rosbags Qos written in metadata.yaml."""
+    from rosbags.interfaces import Qos
+    from rosbags.interfaces import QosDurability
+    from rosbags.interfaces import QosHistory
+    from rosbags.interfaces import QosLiveliness
+    from rosbags.interfaces import QosReliability
+    return Qos(QosHistory(int(profile.history)), int(profile.depth),
+               QosReliability(int(profile.reliability)),
+               QosDurability(int(profile.durability)),
+               _qos_time(profile.deadline), _qos_time(profile.lifespan),
+               QosLiveliness(int(profile.liveliness)),
+               _qos_time(profile.liveliness_lease_duration),
+               bool(profile.avoid_ros_namespace_conventions))
+
+
+def recording_qos(publishers, durability=None):
+    """
+    Return the QoS that records everything the publishers send.
+
+    Reliable unless a publisher is best effort (a reliable reader would not
+    match it), transient-local only if every publisher is (else volatile, which
+    matches both), keep-last DEPTH. durability: imposed (a topic subscribed
+    before its publishers exist).
+    """
+    profiles = [p.qos_profile for p in publishers]
+    reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
+    if durability is None:
+        durability = DurabilityPolicy.VOLATILE
+        if profiles and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles):
+            durability = DurabilityPolicy.TRANSIENT_LOCAL
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
+                      reliability=(ReliabilityPolicy.RELIABLE if reliable
+                                   else ReliabilityPolicy.BEST_EFFORT),
+                      durability=durability)
+
+
+class BagWriter:
+    """
+    A rosbag2 bag being written (rosbags' writer, MCAP storage, metadata version 9).
+
+    Chunks are zstd-compressed inside the MCAP file (the bag itself is not, as
+    rosbag2's own MCAP storage does it); ``custom_data`` goes into
+    metadata.yaml (rosbag2 reads it as a map, so it is never left empty).
+    """
+
+    def __init__(self, path, custom_data=None):
+        """Create the bag folder ``path`` (BagError if it exists)."""
+        from rosbags.rosbag2 import StoragePlugin
+        from rosbags.rosbag2 import Writer
+        from rosbags.rosbag2 import WriterError
+        from rosbags.rosbag2.enums import CompressionFormat
+        from rosbags.rosbag2.enums import CompressionMode
+        from rosbags.typesys import get_typestore
+        from rosbags.typesys import Stores
+        if os.path.exists(path):
+            raise BagError(f'{path} exists already (a bag is written to a new folder)')
+        self.path = path
+        self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        self._writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        data = {'recorded_by': 'mobman'}
+        data.update(custom_data or {})
+        for key, value in data.items():
+            self._writer.set_custom_data(str(key), str(value))
+        try:
+            self._writer.open()
+        except WriterError as exc:
+            raise BagError(str(exc)) from None
+        self.counts = {}
+        self._open = True
+
+    def knows(self, type_name):
+        """Return whether the message definition of type_name can be written."""
+        return type_name in self.typestore.fielddefs
+
+    def add(self, topic, type_name, offered=()):
+        """Add a connection (topic, type, the publishers' QoS profiles); return it."""
+        if not self.knows(type_name):
+            raise BagError(f'{topic}: no message definition of {type_name} to write')
+        conn = self._writer.add_connection(topic, type_name, typestore=self.typestore,
+                                           offered_qos_profiles=list(offered))
+        self.counts[(topic, type_name)] = 0
+        return conn
+
+    def write(self, conn, stamp_ns, data):
+        """Write one serialised message of connection conn, stamped stamp_ns."""
+        self._writer.write(conn, stamp_ns, data)
+        self.counts[(conn.topic, conn.msgtype)] += 1
+
+    def close(self):
+        """Write the summary and metadata.yaml (once)."""
+        if self._open:
+            self._open = False
+            self._writer.close()
+
+
+class BagRecorder:
+    """
+    Raw subscriptions of ``node`` whose messages go into a :class:`BagWriter`.
+
+    topics: the names to record (None: every topic the graph shows); the
+    package's own (:data:`KNOWN_TOPICS`) among them are subscribed at once.
+    Call :meth:`discover` now and then to pick up the others, and
+    :meth:`close` at the end (after the publishers are gone and the last
+    messages taken, for a complete bag).
+    """
+
+    def __init__(self, node, path, topics=None, custom_data=None):
+        """Open the bag at path and subscribe the known topics at once."""
+        self.node = node
+        self.writer = BagWriter(path, custom_data)
+        self.topics = None if topics is None else set(topics)
+        self.subscribed = {}              # (topic, type) -> subscription
+        self.skipped = set()
+        self.messages = 0
+        for topic, (type_name, durability) in KNOWN_TOPICS.items():
+            if self._wanted(topic):
+                self._subscribe(topic, type_name, recording_qos((), durability))
+
+    def _wanted(self, topic):
+        return self.topics is None or topic in self.topics
+
+    def discover(self):
+        """Subscribe every wanted topic of the graph not yet recorded; return how many."""
+        added = 0
+        for topic, types in self.node.get_topic_names_and_types():
+            if not self._wanted(topic):
+                continue
+            for type_name in types:
+                key = (topic, type_name)
+                if key in self.subscribed or key in self.skipped:
+                    continue
+                publishers = [p for p in self.node.get_publishers_info_by_topic(topic)
+                              if p.topic_type == type_name]
+                if not publishers:
+                    continue              # only subscribers so far
+                try:
+                    qos = recording_qos(publishers)
+                    self._subscribe(topic, type_name, qos)
+                    added += 1
+                    self.node.get_logger().info(
+                        f'recording {topic} ({type_name}, {qos.reliability.name.lower()}, '
+                        f'{qos.durability.name.lower()})')
+                except BagError as exc:
+                    self.skipped.add(key)
+                    self.node.get_logger().warning(f'not recorded: {exc}')
+        return added
+
+    def _subscribe(self, topic, type_name, qos):
+        if not self.writer.knows(type_name):
+            raise BagError(f'{topic}: no message definition of {type_name}')
+        cls = message_class(type_name)
+        conn = []
+        writer = self.writer
+        clock = time.time_ns
+
+        def on_message(data):
+            if not conn:
+                conn.append(writer.add(topic, type_name, self._offered(topic, type_name)))
+            writer.write(conn[0], clock(), data)
+            self.messages += 1
+
+        self.subscribed[(topic, type_name)] = self.node.create_subscription(
+            cls, topic, on_message, qos, raw=True)
+
+    def _offered(self, topic, type_name):
+        """Return the QoS profiles the topic's publishers offer (for metadata.yaml)."""
+        return [offered_qos(p.qos_profile)
+                for p in self.node.get_publishers_info_by_topic(topic)
+                if p.topic_type == type_name]
+
+    def take_pending(self):
+        """
+        Record every message already waiting in the subscriptions' queues; return how many.
+
+        For the end of a recording, once the executor no longer spins: what
+        arrived between its last turn and now would otherwise be lost.
+        """
+        taken = 0
+        for sub in list(self.subscribed.values()):
+            try:
+                with sub.handle:
+                    while True:
+                        got = sub.handle.take_message(sub.msg_type, sub.raw)
+                        if got is None:
+                            break
+                        sub.callback(got[0])
+                        taken += 1
+            except Exception:    # noqa: B902 - a subscription or context already gone
+                continue
+        return taken
+
+    def close(self):
+        """Take what is waiting, destroy the subscriptions, write the bag's index and metadata."""
+        if self.node.context.ok():
+            self.take_pending()
+        for sub in self.subscribed.values():
+            try:
+                self.node.destroy_subscription(sub)
+            except Exception:    # noqa: B902 - shutting down: the context may be gone
+                pass
+        self.subscribed.clear()
+        self.writer.close()
+        return dict(self.writer.counts)
+
+
+def default_bag_name():
+    """Return rosbag2's default folder name: rosbag2_YYYY_MM_DD-HH_MM_SS."""
+    return time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+
+
+class RecorderNode(Node):
+    """
+    The recorder as a node: ``ros2 run mobman recorder --ros-args -p out:=DIR``.
+
+    Parameters: ``out`` (the bag's folder, new; default rosbag2_<date-time>
+    here), ``topics`` (names to record; empty: all), ``discovery_period``
+    (s between two scans of the graph). The bag is closed when the node is
+    destroyed (SIGINT or SIGTERM).
+    """
+
+    def __init__(self, **kwargs):
+        """Declare the parameters, open the bag, subscribe, start the scans."""
+        super().__init__('recorder', **kwargs)
+        out = self.declare_parameter('out', '').value or default_bag_name()
+        topics = list(self.declare_parameter('topics', ['']).value)
+        period = self.declare_parameter('discovery_period', 0.5).value
+        topics = [t for t in topics if t] or None
+        if period <= 0.0:
+            raise ValueError(f'discovery_period: {period} s, expected > 0')
+        try:
+            self.recorder = BagRecorder(self, os.path.abspath(out), topics)
+        except BagError as exc:
+            raise ValueError(f'out: {exc}') from None
+        from rclpy.clock import Clock
+        from rclpy.clock import ClockType
+        self.recorder.discover()
+        self.create_timer(period, self.recorder.discover,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f'recording to {out} (MCAP)')
+
+    def destroy_node(self):
+        """Close the bag (its metadata.yaml is written now), then destroy the node."""
+        recorder = getattr(self, 'recorder', None)
+        if recorder is not None:
+            counts = recorder.close()
+            self.get_logger().info(
+                f'bag {recorder.writer.path}: {sum(counts.values())} messages on '
+                f'{len(counts)} topics')
+        return super().destroy_node()
+
+
+def main(args=None):
+    """Run the recorder node until SIGINT or SIGTERM; return the exit status."""
+    from .runtime import run_node
+    return run_node(RecorderNode, args, name='recorder')
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,244 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The rosbag2 MCAP bag of a run, read back by another library than the writer.
+
+The bag is written with ``rosbags``; here it is read with the ``mcap``
+reader and decoded with ``mcap_ros2`` (from the message definitions stored
+in the file, as Foxglove does), and its metadata.yaml is checked against
+the fields rosbag2 Jazzy decodes. What was published is known two ways:
+the observer's own rows (``~/state`` and ``~/ground_truth``, every row
+compared bit for bit) and the lockstep itself (one odometry, joint state and
+wrench per step, stamped k dt: no stamp may be missing).
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from mobman_experiment.demo import prepare_bag_folder
+from mobman_experiment.demo import run_over_ros
+from mobman_experiment.inputs import InputError
+from mobman_ros.graph import CLOCK_PERIOD
+from mobman_sim.share import package_file
+import pytest
+from ros_fixtures import domain_id
+from ros_fixtures import ros_context
+from ros_fixtures import ros_env
+import yaml
+
+pytestmark = pytest.mark.ros
+
+CONTROLLER = package_file('config', 'controller.yaml')
+SCENARIO = package_file('config', 'scenarios', 'paper.yaml')
+STEPS = 300
+DT_NS = 1_000_000
+LOOP_TOPICS = ('/sim/joint_states', '/sim/odom', '/sim/wrench')
+
+
+def read_bag(folder):
+    """Return (metadata dict, {topic: [(log_time, decoded message)]}, channel counts)."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    with open(os.path.join(folder, 'metadata.yaml'), encoding='utf-8') as f:
+        meta = yaml.safe_load(f)['rosbag2_bagfile_information']
+    (name,) = meta['relative_file_paths']
+    topics = {}
+    with open(os.path.join(folder, name), 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        counts = {summary.channels[cid].topic: n
+                  for cid, n in summary.statistics.channel_message_counts.items()}
+        for _, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
+            topics.setdefault(channel.topic, []).append((message.log_time, decoded))
+    return meta, topics, counts
+
+
+def rows(msgs):
+    """Return {stamp ns: row} of decoded Float64MultiArray batches (as the observer keys)."""
+    out = {}
+    for _, m in msgs:
+        n = m.layout.dim[-1].size
+        data = list(m.data)
+        for i in range(0, len(data), n):
+            out[round(data[i] * 1e9)] = data[i:i + n]
+    return out
+
+
+def stamp_ns(msg):
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+@pytest.fixture(scope='module')
+def bagged_run(tmp_path_factory):
+    """Run STEPS lockstep steps over DDS with a bag; return (observer, info, bag contents)."""
+    folder = str(tmp_path_factory.mktemp('bagged') / 'bag')
+    recorder, info = run_over_ros(SCENARIO, CONTROLLER, STEPS, domain_id=domain_id(11),
+                                  timeout=120.0, bag=folder)
+    return recorder, info, read_bag(folder), folder
+
+
+def test_the_bag_is_a_rosbag2_jazzy_mcap_bag(bagged_run):
+    """metadata.yaml: version 9 with every field Jazzy decodes; counts = the file's own."""
+    _, info, (meta, topics, counts), folder = bagged_run
+    assert meta['version'] == 9 and meta['storage_identifier'] == 'mcap'
+    assert sorted(os.listdir(folder)) == sorted(['metadata.yaml'] + meta['relative_file_paths'])
+    for key in ('duration', 'starting_time', 'message_count', 'topics_with_message_count',
+                'compression_format', 'compression_mode', 'files', 'ros_distro'):
+        assert key in meta, key
+    assert isinstance(meta['custom_data'], dict) and meta['custom_data']
+    listed = {t['topic_metadata']['name']: t for t in meta['topics_with_message_count']}
+    assert {name: t['message_count'] for name, t in listed.items()} == counts
+    assert {name: len(msgs) for name, msgs in topics.items()} == counts
+    assert meta['message_count'] == sum(counts.values())
+    assert {t: n for (t, _), n in info['bag_counts'].items() if n} == counts
+    for name, t in listed.items():
+        md = t['topic_metadata']
+        assert md['serialization_format'] == 'cdr'
+        assert md['type_description_hash'].startswith('RIHS01_')
+        assert md['offered_qos_profiles'], name          # the publishers' QoS, as a list
+        for qos in md['offered_qos_profiles']:
+            assert qos['reliability'] in ('reliable', 'best_effort')
+            assert qos['durability'] in ('volatile', 'transient_local')
+            assert set(qos['deadline']) == {'sec', 'nsec'}
+
+
+def test_every_step_of_the_loop_is_in_the_bag(bagged_run):
+    """Odometry, joint states and wrench of every step, stamped k dt: none missing."""
+    _, _, (_, topics, _), _ = bagged_run
+    stamps = {}
+    for topic in LOOP_TOPICS:
+        seen = sorted({stamp_ns(m) for _, m in topics[topic]})
+        assert seen == [k * DT_NS for k in range(len(seen))], topic
+        assert len(seen) >= STEPS
+        stamps[topic] = seen
+    assert stamps['/sim/odom'] == stamps['/sim/joint_states'] == stamps['/sim/wrench']
+    # one command per state answered (the last state may go unanswered at the stop)
+    published = len(stamps['/sim/odom'])
+    assert published - 1 <= len(topics['/sim/effort_commands']) <= published
+    clock = sorted({m.clock.sec * 1_000_000_000 + m.clock.nanosec for _, m in topics['/clock']})
+    period = round(CLOCK_PERIOD * 1e9)
+    assert clock == [k * period for k in range(len(clock))]
+    assert clock[-1] >= stamps['/sim/odom'][-1] - period
+
+
+def test_the_bag_holds_exactly_the_rows_the_observer_got(bagged_run):
+    """~/state and ~/ground_truth decoded from the bag = the observer's rows, bit for bit."""
+    observer, _, (_, topics, _), _ = bagged_run
+    state = rows(topics['/controller/state'])
+    truth = rows(topics['/sim/ground_truth'])
+    assert len(state) >= STEPS
+    assert state.keys() == observer.state.keys()
+    assert all(list(observer.state[k]) == state[k] for k in state)
+    assert truth.keys() == observer.truth.keys()
+    assert all(list(observer.truth[k]) == truth[k] for k in truth)
+
+
+def test_log_lines_from_before_the_recorder_matched_are_kept(bagged_run):
+    """/rosout is recorded transient-local: the simulator's start-up line is there."""
+    _, _, (_, topics, _), _ = bagged_run
+    lines = [(m.name, m.msg) for _, m in topics['/rosout']]
+    assert any(name == 'sim' and msg.startswith('sim ready') for name, msg in lines), lines
+    assert any(name == 'controller' and 'ready' in msg for name, msg in lines), lines
+
+
+def test_an_old_bag_is_replaced_and_anything_else_refused(tmp_path):
+    """--bag writes over its own bag folder only."""
+    old = tmp_path / 'bag'
+    old.mkdir()
+    (old / 'metadata.yaml').write_text('x')
+    (old / 'bag.mcap').write_text('x')
+    assert prepare_bag_folder(str(old)) == str(old) and not old.exists()
+    other = tmp_path / 'other'
+    other.mkdir()
+    (other / 'notes.txt').write_text('keep me')
+    with pytest.raises(InputError, match='not a bag'):
+        prepare_bag_folder(str(other))
+    assert (other / 'notes.txt').exists()
+
+
+def _recorder(out, domain, *params):
+    argv = [sys.executable, '-m', 'mobman_ros.bag_recorder', '--ros-args',
+            '-p', f'out:={out}', '-p', 'discovery_period:=0.1', *params]
+    return subprocess.Popen(argv, env=ros_env(domain), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def _wait(predicate, spin, timeout=60.0):
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline
+        spin()
+
+
+def test_the_recorder_node_records_a_topic_it_discovers(tmp_path):
+    """
+    ros2 run mobman recorder: a topic of any node, found by its scan, recorded whole.
+
+    A transient-local publisher's messages sent before the recorder existed
+    are recorded (it subscribes transient-local), then every one sent after;
+    SIGINT closes the bag (status 0). The publisher keeps all it sends (a
+    shorter history would drop samples not yet acknowledged, for any reader).
+    """
+    from rclpy.duration import Duration
+    from rclpy.node import Node
+    from rclpy.qos import DurabilityPolicy
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+    from std_msgs.msg import String
+    domain = domain_id(12)
+    out = tmp_path / 'rec'
+    with ros_context(domain) as context:
+        node = Node('bag_test_talker', context=context)
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        pub = node.create_publisher(String, '/bag_test/chatter', qos)
+        sent = [f'early {i}' for i in range(5)]
+        for text in sent:
+            pub.publish(String(data=text))
+        proc = _recorder(str(out), domain)
+        try:
+            _wait(lambda: pub.get_subscription_count() > 0, lambda: time.sleep(0.05))
+            for i in range(200):
+                sent.append(f'late {i}')
+                pub.publish(String(data=sent[-1]))
+            # the recorder has them all once it has acknowledged them (reliable)
+            assert pub.wait_for_all_acked(Duration(seconds=30))
+            proc.send_signal(signal.SIGINT)
+            output, _ = proc.communicate(timeout=30.0)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.communicate()
+        node.destroy_node()
+    assert proc.returncode == 0 and 'Traceback' not in output, output
+    meta, topics, counts = read_bag(str(out))
+    assert [m.data for _, m in topics['/bag_test/chatter']] == sent
+    listed = {t['topic_metadata']['name']: t['topic_metadata']
+              for t in meta['topics_with_message_count']}
+    (offered,) = listed['/bag_test/chatter']['offered_qos_profiles']
+    assert offered['durability'] == 'transient_local'
+
+
+def test_the_recorder_node_refuses_a_folder_that_exists(tmp_path):
+    """out:=DIR that exists: one line naming out, status 2, the folder untouched."""
+    (tmp_path / 'keep').write_text('x')
+    proc = _recorder(str(tmp_path), domain_id(12))
+    output, _ = proc.communicate(timeout=60.0)
+    assert proc.returncode == 2, output
+    assert 'out:' in output and 'exists' in output and 'Traceback' not in output
+    assert os.listdir(tmp_path) == ['keep']
