@@ -160,9 +160,12 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
         executor.add_node(node)
 
         def spawn(name, argv):
+            # a session of its own: Ctrl-C (SIGINT to the terminal's process group)
+            # reaches the observer only, which stops each node with one signal; a
+            # second one, from the group, would cut the node's clean shutdown short
             procs[name] = subprocess.Popen(argv, env=child,
                                            stdout=logs.get(name) or subprocess.DEVNULL,
-                                           stderr=subprocess.STDOUT)
+                                           stderr=subprocess.STDOUT, start_new_session=True)
 
         spawn('controller', controller_command(controller_yaml, task_params))
         deadline = time.monotonic() + START_TIMEOUT
