@@ -13,57 +13,110 @@
 # limitations under the License.
 
 """
-Start the simulator and the controller of mobman (ROS 2 Jazzy).
+Start the simulator and the controller of mobman (ROS 2 Jazzy), and a recorder on request.
 
 ros2 launch mobman mobman.launch.py [mode:=realtime] [scenario:=FILE]
-    [controller_params:=FILE] [sim_params:=FILE]
+    [controller_params:=FILE] [sim_params:=FILE] [bag:=DIR]
 
 The controller runs on sim time (the simulator publishes /clock) and reads
 the simulator's topics through remappings. The scenario builds the
 simulated world; the controller knows its robot and task from its own
 parameters (robot.*, desired.*, control_period in controller_params), which
 must describe the same robot: the shipped files both describe the paper's.
+
+The arguments are checked before anything starts: mode is lockstep or
+realtime, the three files exist, bag (when given) is a folder that does not
+exist yet; a bad one stops the launch with a message naming it. bag:=DIR
+also starts the recorder (a rosbag2 MCAP bag of every topic in DIR). When
+any of the nodes exits, the whole launch shuts down.
 """
 
 import os
 
-from ament_index_python.packages import get_package_share_directory
-from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
-from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
+#: The launch arguments: name -> (default (None: in the share folder), description).
+ARGUMENTS = {
+    'scenario': (('config', 'scenarios', 'paper.yaml'),
+                 'scenario YAML of the simulator (robot, surface, initial state, dt)'),
+    'mode': ('lockstep', 'lockstep (one step per command) or realtime (wall-clock timer)'),
+    'controller_params': (('config', 'controller.yaml'),
+                          'controller parameters (ros__parameters YAML keyed by controller)'),
+    'sim_params': (('config', 'sim.yaml'),
+                   'simulator parameters (ros__parameters YAML keyed by sim)'),
+    'bag': ('', 'record every topic into this new folder (a rosbag2 MCAP bag); empty: off'),
+}
+MODES = ('lockstep', 'realtime')
+FILES = ('scenario', 'controller_params', 'sim_params')
 
 
-def generate_launch_description():
-    """Return the launch description: arguments, the sim node, the controller node."""
-    share = get_package_share_directory('mobman')
-    scenario = LaunchConfiguration('scenario')
-    mode = LaunchConfiguration('mode')
-    controller_params = LaunchConfiguration('controller_params')
-    sim_params = LaunchConfiguration('sim_params')
-    return LaunchDescription([
-        DeclareLaunchArgument(
-            'scenario', default_value=os.path.join(share, 'config', 'scenarios', 'paper.yaml'),
-            description='scenario YAML of the simulator (robot, surface, initial state, dt)'),
-        DeclareLaunchArgument(
-            'mode', default_value='lockstep',
-            description='lockstep (one step per command) or realtime (wall-clock timer)'),
-        DeclareLaunchArgument(
-            'controller_params', default_value=os.path.join(share, 'config', 'controller.yaml'),
-            description='controller parameters (ros__parameters YAML keyed by controller)'),
-        DeclareLaunchArgument(
-            'sim_params', default_value=os.path.join(share, 'config', 'sim.yaml'),
-            description='simulator parameters (ros__parameters YAML keyed by sim)'),
+def argument_errors(values):
+    """Return what is wrong with the launch arguments (a dict name -> value), one line each."""
+    errors = []
+    mode = values.get('mode', '')
+    if mode not in MODES:
+        errors.append(f"mode: '{mode}' is not one of {', '.join(MODES)}")
+    for name in FILES:
+        path = values.get(name, '')
+        if not os.path.isfile(path):
+            errors.append(f"{name}: no such file '{path}'")
+    bag = values.get('bag', '')
+    if bag and os.path.exists(bag):
+        errors.append(f"bag: '{bag}' exists already (a bag is written to a new folder)")
+    return errors
+
+
+def default_value(name, share):
+    """Return the default of argument name, with share the package's share folder."""
+    default = ARGUMENTS[name][0]
+    return os.path.join(share, *default) if isinstance(default, tuple) else default
+
+
+def launch_setup(context, *args, **kwargs):
+    """Check the arguments, then return the nodes and the shutdown-on-exit handlers."""
+    from launch.actions import EmitEvent
+    from launch.actions import RegisterEventHandler
+    from launch.event_handlers import OnProcessExit
+    from launch.events import Shutdown
+    from launch_ros.actions import Node
+    values = {name: context.launch_configurations.get(name, '') for name in ARGUMENTS}
+    errors = argument_errors(values)
+    if errors:
+        raise RuntimeError('mobman.launch.py: ' + '; '.join(errors))
+    nodes = [
         Node(
             package='mobman', executable='sim', name='sim', output='screen',
-            parameters=[sim_params, {'scenario': scenario, 'mode': mode}]),
+            parameters=[values['sim_params'],
+                        {'scenario': values['scenario'], 'mode': values['mode']}]),
         Node(
             package='mobman', executable='controller', name='controller', output='screen',
-            parameters=[controller_params, {'use_sim_time': True}],
+            parameters=[values['controller_params'], {'use_sim_time': True}],
             remappings=[
                 ('joint_states', '/sim/joint_states'),
                 ('odom', '/sim/odom'),
                 ('wrench', '/sim/wrench'),
                 ('~/effort_commands', '/sim/effort_commands'),
             ]),
-    ])
+    ]
+    if values['bag']:
+        nodes.append(Node(
+            package='mobman', executable='recorder', name='recorder', output='screen',
+            parameters=[{'out': os.path.abspath(values['bag'])}]))
+    names = ['sim', 'controller', 'recorder'][:len(nodes)]
+    handlers = [
+        RegisterEventHandler(OnProcessExit(
+            target_action=node,
+            on_exit=[EmitEvent(event=Shutdown(reason=f'the {name} node exited'))]))
+        for name, node in zip(names, nodes)]
+    return nodes + handlers
+
+
+def generate_launch_description():
+    """Return the launch description: the arguments, then launch_setup once they are set."""
+    from ament_index_python.packages import get_package_share_directory
+    from launch import LaunchDescription
+    from launch.actions import DeclareLaunchArgument
+    from launch.actions import OpaqueFunction
+    share = get_package_share_directory('mobman')
+    declared = [DeclareLaunchArgument(name, default_value=default_value(name, share),
+                                      description=ARGUMENTS[name][1])
+                for name in ARGUMENTS]
+    return LaunchDescription(declared + [OpaqueFunction(function=launch_setup)])
