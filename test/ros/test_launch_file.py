@@ -82,7 +82,7 @@ def _context(values):
 
 
 def test_the_defaults_are_valid_and_each_bad_argument_is_named(tmp_path):
-    """mode outside lockstep/realtime, a missing file, a bag folder that exists: named."""
+    """A mode outside lockstep/realtime, a missing file, a bag folder that exists: named."""
     module = _load()
     assert module.argument_errors(_values(module)) == []
     assert module.argument_errors(_values(module, mode='realtime', bag=str(tmp_path / 'b'))) == []
