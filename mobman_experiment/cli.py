@@ -53,6 +53,9 @@ def build_parser():
                    help='store every Nth control step in the time series')
     p.add_argument('--no-figures', action='store_true', help='skip the figures')
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
+    p.add_argument('--animate', action='store_true',
+                   help='also write OUT/animation.mp4 of the run, seen from above '
+                   '(a GIF without ffmpeg; docs/outputs.md)')
     p.add_argument('--sweep', metavar='FILE',
                    help='run the cases of a sweep file (config/sweeps/) and write one table')
     p.add_argument('--jobs', type=int, default=2,
@@ -115,6 +118,12 @@ def main(argv=None):
     if not args.no_figures:
         make_figures(result.recorder, args.out, effort_limits=result.effort_limits,
                      title_suffix=f' ({config.variant})', alpha_true=scenario.surface.alpha)
+    if args.animate:
+        from .animation import animate
+        shown = animate(result.recorder, scenario, os.path.join(args.out, 'animation.mp4'),
+                        progress=not args.no_progress and sys.stderr.isatty(),
+                        title=f'mobman ({config.variant})')
+        print(f'animation: {shown["path"]} ({shown["frames"]} frames, {shown["fps"]} fps)')
     result.recorder.close()           # its temporary file of rows goes now
     keys = ('rms_position_error_m', 'rms_heading_error_rad', 'rms_arm_error_rad',
             'rms_force_error_n', 'final_alpha_hat', 'contact_lost_s', 'diverged',

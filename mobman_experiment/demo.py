@@ -443,6 +443,9 @@ def build_parser():
     p.add_argument('--faults', default=None, metavar='YAML',
                    help='faults for the simulator node to inject, e.g. '
                    '"{force_noise_std: 0.5}" (its faults parameter; docs/reliability.md)')
+    p.add_argument('--animate', action='store_true',
+                   help='also write OUT/animation.mp4 of the run, seen from above '
+                   '(a GIF without ffmpeg; docs/outputs.md)')
     p.add_argument('--bag', action='store_true',
                    help='record every topic of the run into OUT/bag/ (a rosbag2 MCAP bag, '
                    'as ros2 bag record -s mcap writes it; docs/outputs.md)')
@@ -526,6 +529,12 @@ def main(argv=None):
         make_figures(rec, args.out, effort_limits=limits,
                      title_suffix=f' ({config.variant}, over ROS 2)',
                      alpha_true=scenario.surface.alpha)
+    if args.animate:
+        from .animation import animate
+        shown = animate(rec, scenario, os.path.join(args.out, 'animation.mp4'),
+                        progress=not args.no_progress and sys.stderr.isatty(),
+                        title=f'mobman ({config.variant}, over ROS 2)')
+        print(f'animation: {shown["path"]} ({shown["frames"]} frames, {shown["fps"]} fps)')
     rec.close()                       # its temporary file of rows goes now
     for k in ('rms_position_error_m', 'rms_heading_error_rad', 'rms_arm_error_rad',
               'rms_force_error_n', 'final_alpha_hat', 'contact_lost_s', 'diverged',

@@ -58,6 +58,9 @@ KNOWN_TOPICS = {
     '/sim/effort_commands': ('std_msgs/msg/Float64MultiArray', DurabilityPolicy.VOLATILE),
     '/controller/state': ('std_msgs/msg/Float64MultiArray', DurabilityPolicy.VOLATILE),
     '/diagnostics': ('diagnostic_msgs/msg/DiagnosticArray', DurabilityPolicy.VOLATILE),
+    '/sim/markers': ('visualization_msgs/msg/MarkerArray', DurabilityPolicy.VOLATILE),
+    # latched: the URDF is there for any subscriber that comes later
+    '/robot_description': ('std_msgs/msg/String', DurabilityPolicy.TRANSIENT_LOCAL),
     # rcl's log publisher keeps its last 1000 lines for late subscribers (Jazzy)
     '/rosout': ('rcl_interfaces/msg/Log', DurabilityPolicy.TRANSIENT_LOCAL),
     '/parameter_events': ('rcl_interfaces/msg/ParameterEvent', DurabilityPolicy.VOLATILE),
