@@ -155,7 +155,14 @@ class LocalEngine:
             return results
         if self._pool is None:
             self._pool = ProcessPoolExecutor(max_workers=self.workers)
-        futures = {self._pool.submit(fn, job): i for i, job in enumerate(jobs)}
+        futures = {}
+        for i, job in enumerate(jobs):
+            try:
+                futures[self._pool.submit(fn, job)] = i
+            except Exception as exc:   # noqa: B902 -- the pool broke: a process died
+                results[i] = JobError(_reason(exc))
+                if progress:
+                    progress(i, results[i])
         for future in as_completed(futures):
             i = futures[future]
             try:
@@ -164,6 +171,9 @@ class LocalEngine:
                 results[i] = JobError(_reason(exc))
             if progress:
                 progress(i, results[i])
+        if any(isinstance(r, JobError) and r.reason.startswith('BrokenProcessPool')
+               for r in results):
+            self.close()                           # a fresh pool for the next call
         return results
 
     def close(self):

@@ -76,9 +76,11 @@ def test_a_local_worker_process_that_dies_is_a_failed_job():
     engine = LocalEngine(workers=2)
     try:
         got = engine.run_all(os._exit, [3, 3])
+        again = engine.run_all(math.sqrt, [4.0, 9.0])                # a new pool
     finally:
         engine.close()
     assert all(isinstance(r, JobError) and 'BrokenProcessPool' in r.reason for r in got)
+    assert again == [2.0, 3.0]
 
 
 def test_envelope_on_a_cluster_is_the_local_envelope_case_by_case(cluster, tmp_path, capsys):
