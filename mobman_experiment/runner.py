@@ -89,10 +89,12 @@ def build_law(scenario, config, geometry, reference, dt):
     Return the controller config.law names (mobman_control.controllers.make_law).
 
     A baseline that is given the true plant gets it from the scenario: the
-    URDF the world is built from and the surface's alpha.
+    URDF the world is built from (unless model_urdf names a model of its own,
+    to study a wrong one) and the surface's alpha.
     """
     if config.law == 'computed_torque':
-        return make_law(config, geometry, reference, dt, urdf=generate_urdf(scenario.robot),
+        urdf = None if config.model_urdf else generate_urdf(scenario.robot)
+        return make_law(config, geometry, reference, dt, urdf=urdf,
                         surface=scenario.surface.alpha)
     return make_law(config, geometry, reference, dt)
 

@@ -19,11 +19,16 @@ The robot starts on its task (on the circle at its speed, the tip on the
 surface), so the runs are short. The computed-torque law, given the true
 plant, holds every target; the PD law (the default law without its
 adaptation) does not: starting on the task, it drifts off it by tens of
-centimetres and its force error exceeds 1 N RMS, as
-docs/baselines.md reports. Both stay safe.
+centimetres and its force error exceeds 1 N RMS, as docs/baselines.md
+reports. Both stay safe. The comparison of the three
+(mobman_experiment.baselines) runs for a fraction of a second.
 """
 
+import json
+
 from mobman_control.params import load_config
+from mobman_experiment.baselines import CONTROLLERS, effort_energy, EFFORTS
+from mobman_experiment.baselines import main as baselines_main
 from mobman_experiment.runner import run
 from mobman_sim.scenario import load_scenario
 from mobman_sim.share import package_file
@@ -72,3 +77,28 @@ def test_pd_does_not_hold_the_task_it_starts_on(pd):
     assert m['rms_position_error_m'] > 0.2 and m['rms_force_error_true_n'] > 1.0
     assert m['final_alpha_hat'] == 0.005             # frozen at surface_initial
     assert np.all(pd.law.c_hat == 0.0)
+
+
+def test_the_effort_energy_is_the_integral_of_each_effort_squared():
+    """Constant efforts over 1 s, sampled every 10 ms: tau^2 x 1 s each."""
+    t = np.arange(100) * 0.01
+    arrays = {'t': t, **{k: np.full(100, v) for k, v in zip(EFFORTS, (1.0, -2.0, 0.0, 3.0, 4.0))}}
+    assert effort_energy(arrays) == pytest.approx([1.0, 4.0, 0.0, 9.0, 16.0])
+
+
+def test_the_comparison_writes_its_table_and_figures(tmp_path):
+    """A 0.3 s comparison: one entry per controller, with every metric and the energies."""
+    assert baselines_main(['--duration', '0.3', '--out', str(tmp_path)]) == 0
+    with open(tmp_path / 'baselines.json', encoding='utf-8') as f:
+        table = json.load(f)
+    assert [m['controller'] for m in table.values()] == [c[1] for c in CONTROLLERS]
+    for m in table.values():
+        assert len(m['effort_energy']) == 5 and 'rms_position_error_m' in m
+    for name in ('tracking', 'force', 'effort'):
+        assert (tmp_path / f'baseline_{name}.png').stat().st_size > 10000
+
+
+def test_the_comparison_refuses_a_bad_key(capsys):
+    """A --set of an unknown key exits 2 naming it, no traceback."""
+    assert baselines_main(['--duration', '0.1', '--set', 'k_nope=1.0', '--out', '/tmp']) == 2
+    assert 'k_nope' in capsys.readouterr().err
