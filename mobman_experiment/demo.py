@@ -317,9 +317,11 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
 
     def done():
         check_stop()
-        if bagged and time.monotonic() - scanned[0] > 1.0:
-            scanned[0] = time.monotonic()
-            bagged[0].discover()          # topics other than the package's own
+        if bagged:
+            bagged[0].take_pending()      # every PERIOD (10 ms) of the observer
+            if time.monotonic() - scanned[0] > 1.0:
+                scanned[0] = time.monotonic()
+                bagged[0].discover()      # topics other than the package's own
         return recorded() >= steps
 
     last_pct = [-1]
@@ -336,6 +338,8 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
 
     def truth_on_its_way():
         check_stop()
+        if bagged:
+            bagged[0].take_pending()
         # the ground truth of the last steps may still be on its way
         if not until:
             if last_ns is None:
@@ -386,16 +390,13 @@ def drain_bag(executor, bag, quiet=0.3, longest=5.0):
     recorder's queues.
     """
     start = last = time.monotonic()
-    seen = bag.messages
     while executor.context.ok():
         executor.spin_once(timeout_sec=0.05)
         now = time.monotonic()
-        if bag.messages != seen:
-            seen, last = bag.messages, now
+        if bag.take_pending():
+            last = now
         elif now - last >= quiet or now - start >= longest:
             break
-    if executor.context.ok():
-        bag.take_pending()
 
 
 def prepare_bag_folder(path):

@@ -16,7 +16,7 @@
 Record topics into a rosbag2 bag (MCAP storage), as ``ros2 bag record -s mcap`` does.
 
 :class:`BagRecorder` puts raw (serialised) subscriptions on a node and writes
-each message's CDR bytes unchanged, with its arrival time, through the
+each message's CDR bytes unchanged, stamped with its reception time, through the
 ``rosbags`` writer: a folder holding ``metadata.yaml`` (rosbag2 version 9,
 Jazzy's) and one ``.mcap`` file whose schemas carry the full message
 definitions, so rosbag2, Foxglove and the mcap readers open it. mobman-demo
@@ -30,7 +30,9 @@ transient-local where every publisher is, so a late recorder still gets what
 those kept. The package's own topics (:data:`KNOWN_TOPICS`) are subscribed
 at once, before their publishers exist, so the first message of each is
 recorded too; any other topic is found by a scan of the graph every
-``discovery_period`` s.
+``discovery_period`` s. No executor runs a callback per message: the owner
+calls :meth:`BagRecorder.take_pending` every 10 ms or so, which takes all
+that waits, several messages per call.
 """
 
 import importlib
@@ -46,6 +48,8 @@ from rclpy.qos import ReliabilityPolicy
 
 #: Queue depth of every recording subscription.
 DEPTH = 10000
+#: Seconds between two takes of the recorder node (well within DEPTH messages).
+TAKE_PERIOD = 0.01
 
 #: The package's topics, as the launch file and mobman-demo wire them:
 #: name -> (type, durability of their publishers).
@@ -199,6 +203,11 @@ class BagRecorder:
         """Open the bag at path and subscribe the known topics at once."""
         self.node = node
         self.writer = BagWriter(path, custom_data)
+        # The subscriptions are on a node of their own that no executor spins:
+        # take_pending() takes their messages in one go, several per call, at
+        # a fraction of the cost of one executor callback per message.
+        self._takes = Node(node.get_name() + '_bag', context=node.context)
+        self._conns = {}
         self.topics = None if topics is None else set(topics)
         self.subscribed = {}              # (topic, type) -> subscription
         self.skipped = set()
@@ -239,19 +248,15 @@ class BagRecorder:
     def _subscribe(self, topic, type_name, qos):
         if not self.writer.knows(type_name):
             raise BagError(f'{topic}: no message definition of {type_name}')
-        cls = message_class(type_name)
-        conn = []
-        writer = self.writer
-        clock = time.time_ns
+        self.subscribed[(topic, type_name)] = self._takes.create_subscription(
+            message_class(type_name), topic, _never_called, qos, raw=True)
 
-        def on_message(data):
-            if not conn:
-                conn.append(writer.add(topic, type_name, self._offered(topic, type_name)))
-            writer.write(conn[0], clock(), data)
-            self.messages += 1
-
-        self.subscribed[(topic, type_name)] = self.node.create_subscription(
-            cls, topic, on_message, qos, raw=True)
+    def _connection(self, key):
+        """Return the bag's connection of (topic, type), made at its first message."""
+        conn = self._conns.get(key)
+        if conn is None:
+            conn = self._conns[key] = self.writer.add(key[0], key[1], self._offered(*key))
+        return conn
 
     def _offered(self, topic, type_name):
         """Return the QoS profiles the topic's publishers offer (for metadata.yaml)."""
@@ -261,37 +266,52 @@ class BagRecorder:
 
     def take_pending(self):
         """
-        Record every message already waiting in the subscriptions' queues; return how many.
+        Record every message waiting in the subscriptions' queues; return how many.
 
-        For the end of a recording, once the executor no longer spins: what
-        arrived between its last turn and now would otherwise be lost.
+        Call it often (every 10 ms or so) while recording, and once more at
+        the end. The messages are written in the order they were received,
+        each stamped with its reception time (the middleware's, system clock),
+        as rosbag2 stamps them.
         """
-        taken = 0
-        for sub in list(self.subscribed.values()):
+        got = []
+        for key, sub in list(self.subscribed.items()):
             try:
                 with sub.handle:
                     while True:
-                        got = sub.handle.take_message(sub.msg_type, sub.raw)
-                        if got is None:
+                        taken = sub.handle.take_message(sub.msg_type, True)
+                        if taken is None:
                             break
-                        sub.callback(got[0])
-                        taken += 1
+                        data, info = taken
+                        got.append((info.get('received_timestamp') or time.time_ns(), key,
+                                    data))
             except Exception:    # noqa: B902 - a subscription or context already gone
                 continue
-        return taken
+        got.sort(key=_first)
+        write = self.writer.write
+        for stamp, key, data in got:
+            write(self._connection(key), stamp, data)
+        self.messages += len(got)
+        return len(got)
 
     def close(self):
         """Take what is waiting, destroy the subscriptions, write the bag's index and metadata."""
         if self.node.context.ok():
             self.take_pending()
-        for sub in self.subscribed.values():
-            try:
-                self.node.destroy_subscription(sub)
-            except Exception:    # noqa: B902 - shutting down: the context may be gone
-                pass
+        try:
+            self._takes.destroy_node()
+        except Exception:        # noqa: B902 - shutting down: the context may be gone
+            pass
         self.subscribed.clear()
         self.writer.close()
         return dict(self.writer.counts)
+
+
+def _never_called(data):
+    """Stand in for a subscription callback: no executor spins the recorder's node."""
+
+
+def _first(item):
+    return item[0]
 
 
 def default_bag_name():
@@ -325,8 +345,9 @@ class RecorderNode(Node):
         from rclpy.clock import Clock
         from rclpy.clock import ClockType
         self.recorder.discover()
-        self.create_timer(period, self.recorder.discover,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(period, self.recorder.discover, clock=steady)
+        self.create_timer(TAKE_PERIOD, self.recorder.take_pending, clock=steady)
         self.get_logger().info(f'recording to {out} (MCAP)')
 
     def destroy_node(self):
