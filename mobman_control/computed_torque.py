@@ -188,9 +188,10 @@ class ComputedTorqueLaw:
     The computed-torque baseline, with the interface of ForceMotionLaw.
 
     urdf: the robot's URDF (XML text; default: the file ``config.model_urdf``);
-    surface: the true alpha (default: ``config.surface_initial``). The
-    estimates of the adaptive law are constants here: c_hat = 0, W_hat =
-    [alpha, alpha], omega_hat = 0.
+    surface: the true surface, alpha or the pair W = (w1, w2) of the
+    reference's surface model (default: ``config.surface_initial``). The
+    estimates of the adaptive law are constants here: c_hat = 0, W_hat = W,
+    omega_hat = 0.
     """
 
     def __init__(self, config, geometry, reference, dt, urdf=None, surface=None):
@@ -199,7 +200,10 @@ class ComputedTorqueLaw:
         self.reference = reference
         self.dt = float(dt)
         self.model = ReducedModel(_urdf_text(config, urdf), geometry)
-        self.surface = float(config.surface_initial if surface is None else surface)
+        w = config.surface_initial if surface is None else surface
+        self.w = (float(w), float(w)) if np.ndim(w) == 0 else tuple(float(v) for v in w)
+        if len(self.w) != 2:
+            raise ConfigError(f'computed_torque: the surface is alpha or (w1, w2), got {w!r}')
         self.config = config
         self.reset()
 
@@ -211,7 +215,7 @@ class ComputedTorqueLaw:
         """Set every integrator to its initial value; the estimates to their constants."""
         self.state = LawState.initial(self.config)
         self.state.arrays[9:14] = 0.0                          # c_hat
-        self.state.arrays[14:16] = self.surface                # W_hat: the true surface
+        self.state.arrays[14:16] = self.w                      # W_hat: the true surface
         self.telemetry = Telemetry()
 
     @property
@@ -251,8 +255,8 @@ class ComputedTorqueLaw:
 
     @property
     def alpha_hat(self):
-        """Return the surface the law is given (alpha)."""
-        return self.surface
+        """Return the surface the law is given as an alpha (the mean of W)."""
+        return 0.5 * (self.w[0] + self.w[1])
 
     def step(self, meas):
         """Return the five efforts [tau_l, tau_r, tau_1, tau_2, tau_3] for meas."""
@@ -266,7 +270,7 @@ class ComputedTorqueLaw:
         (c, s, zeta2, z3, u, e, e_arm, a11, s3, eta_dot, u_t, u_r, r,
          u_r_dot) = chained_errors(q, q_dot, t, ref, st.eta, mu, p)
         (_, _, _, _, n, j2, l_row, jcal, l_dot, _) = estimated_constraint(
-            q, c, s, zeta2, self.surface, self.surface, st.l_row_prev, st.jcal4_prev, h, g,
+            q, c, s, zeta2, self.w[0], self.w[1], st.l_row_prev, st.jcal4_prev, h, g,
             ref.surface)
         st.l_row_prev, st.jcal4_prev = l_row, jcal
         lam, e_lam, in_contact, _, vt_dot = force_terms(f, n, j2, vt, ref.force, p)
@@ -282,7 +286,7 @@ class ComputedTorqueLaw:
         eta, mu, vt, force_integral = integrate_filters(
             h, st.eta, eta_dot, mu, u_t, vt, vt_dot, st.force_integral, e_lam, in_contact,
             approaching, arm_sat, tau_unsat[4], p)
-        st.advance(eta, mu, vt, force_integral, (0.0,) * 5, self.surface, self.surface, 0.0)
+        st.advance(eta, mu, vt, force_integral, (0.0,) * 5, self.w[0], self.w[1], 0.0)
         self._record(e, e_arm, tau_unsat, u, v, sigma, eta, lam, e_lam, sig_norm, in_contact,
                      approaching, wheel_sat or arm_sat)
         return np.array(tau)

@@ -302,3 +302,14 @@ def test_the_computed_torque_law_reads_its_urdf_file(paper, tmp_path):
     tau = law.step(Measurement(0.0, q, np.zeros(6), np.array([0.0, 0.0, 10.0])))
     assert np.all(np.isfinite(tau)) and law.c_hat.tolist() == [0.0] * 5
     assert law.w_hat.tolist() == [0.05, 0.05] and law.omega_hat == 0.0
+
+
+def test_the_computed_torque_law_takes_a_surface_as_alpha_or_a_pair(paper):
+    """surface=(w1, w2) is W_hat as it is; a scalar is (alpha, alpha); three values are refused."""
+    _, geometry, reference, dt, urdf = paper
+    config = load_config(CT_FILE)
+    law = make_law(config, geometry, reference, dt, urdf=urdf, surface=(0.04, 0.06))
+    assert law.w_hat.tolist() == [0.04, 0.06] and law.alpha_hat == pytest.approx(0.05)
+    assert make_law(config, geometry, reference, dt, urdf=urdf, surface=0.03).w == (0.03, 0.03)
+    with pytest.raises(ConfigError, match='surface'):
+        make_law(config, geometry, reference, dt, urdf=urdf, surface=(0.1, 0.2, 0.3))
