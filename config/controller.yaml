@@ -17,13 +17,13 @@ controller:
     # K_u1: integral gains on the arm velocity error of (30) (not given in the paper)
     k_u1: [1.0, 1.0]
     # pose tracker: gain (1/s) on the forward position error
-    k_x: 2.0
+    k_x: 4.0
     # pose tracker: gain (1/m^2) on the lateral position error, times v_d
     k_y: 8.0
     # pose tracker: gain (1/s) on the heading error
-    k_theta: 4.0
+    k_theta: 6.0
     # K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3
-    k_sigma: [1.0, 1.0, 1.0, 1.0, 1.0]
+    k_sigma: [20.0, 20.0, 1.0, 1.0, 1.0]
     # gamma_i: adaptation rates of c_hat_i in (43)
     gamma: [0.1, 0.1, 0.1, 0.1, 0.1]
     # beta_i: weights of the robust terms of (38)
@@ -55,7 +55,7 @@ controller:
     # initial estimate of the surface parameter alpha (W_hat = [a, a])
     surface_initial: 0.005
     # rate (1/s) of the normalised force-direction surface estimator
-    surface_gain: 10.0
+    surface_gain: 1.0
     # projection interval of W_hat
     surface_bounds: [0.001, 0.5]
     # projection bound of omega_hat of (42)
@@ -86,6 +86,8 @@ controller:
     force_integral: true
     # leave the measured-acceleration term out of Y1 (it closes an algebraic loop)
     drop_measured_acceleration: true
+    # put the tool's centripetal inertia m (w x v_tip) back into the measured contact force
+    tool_inertia: true
     # add the surface-error compensation tau_h of (40)
     use_tau_h: false
     # out of contact for contact_loss_delay, push with lambda_d alone and brake the approach along the estimated normal to approach_speed
@@ -144,6 +146,8 @@ controller:
     desired.lateral_accel: 0.0
     # waypoints: largest yaw rate (rad/s); 0 = no bound
     desired.yaw_rate: 0.0
+    # enter the path from rest: its speed rises smoothly from 0 over this time (s); 0 starts on the path at its full speed (the paper)
+    desired.ramp_time: 0.0
     # base loop: chained (the paper (28): needs a path that keeps turning), unicycle (a pose tracker, beyond the paper) or auto (chained when the yaw rate u_d1 of the path stays at or above desired.tracker_min_yaw_rate in size)
     desired.tracker: 'auto'
     # auto: the smallest size of u_d1 (rad/s) over the path for the chained loop

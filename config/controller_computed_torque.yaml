@@ -19,13 +19,13 @@ controller:
     # K_u1: integral gains on the arm velocity error of (30) (not given in the paper)
     k_u1: [1.0, 1.0]
     # pose tracker: gain (1/s) on the forward position error
-    k_x: 2.0
+    k_x: 4.0
     # pose tracker: gain (1/m^2) on the lateral position error, times v_d
     k_y: 8.0
     # pose tracker: gain (1/s) on the heading error
-    k_theta: 4.0
+    k_theta: 6.0
     # K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3
-    k_sigma: [1.0, 1.0, 1.0, 1.0, 1.0]
+    k_sigma: [20.0, 20.0, 1.0, 1.0, 1.0]
     # gamma_i: adaptation rates of c_hat_i in (43)
     gamma: [0.0, 0.0, 0.0, 0.0, 0.0]
     # beta_i: weights of the robust terms of (38)
@@ -88,6 +88,8 @@ controller:
     force_integral: true
     # leave the measured-acceleration term out of Y1 (it closes an algebraic loop)
     drop_measured_acceleration: true
+    # put the tool's centripetal inertia m (w x v_tip) back into the measured contact force
+    tool_inertia: true
     # add the surface-error compensation tau_h of (40)
     use_tau_h: false
     # out of contact for contact_loss_delay, push with lambda_d alone and brake the approach along the estimated normal to approach_speed

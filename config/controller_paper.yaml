@@ -16,11 +16,11 @@ controller:
     # K_u1: integral gains on the arm velocity error of (30) (not given in the paper)
     k_u1: [1.0, 1.0]
     # pose tracker: gain (1/s) on the forward position error
-    k_x: 2.0
+    k_x: 4.0
     # pose tracker: gain (1/m^2) on the lateral position error, times v_d
     k_y: 8.0
     # pose tracker: gain (1/s) on the heading error
-    k_theta: 4.0
+    k_theta: 6.0
     # K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3
     k_sigma: [1.0, 1.0, 1.0, 1.0, 1.0]
     # gamma_i: adaptation rates of c_hat_i in (43)
@@ -85,6 +85,8 @@ controller:
     force_integral: false
     # leave the measured-acceleration term out of Y1 (it closes an algebraic loop)
     drop_measured_acceleration: false
+    # put the tool's centripetal inertia m (w x v_tip) back into the measured contact force
+    tool_inertia: false
     # add the surface-error compensation tau_h of (40)
     use_tau_h: true
     # out of contact for contact_loss_delay, push with lambda_d alone and brake the approach along the estimated normal to approach_speed

@@ -80,15 +80,17 @@ def lyapunov_v1(s, eta, k1):
     return 0.5 * (k1 * s[0] ** 2 + s[1] ** 2 + s[2] ** 2 + eta ** 2)
 
 
-def pose_tracker_terms(x, y, th, zeta2, z3, u0, u1, pose_d, vel_d, acc_d, kx, ky, kth):
+def pose_tracker_terms(x, y, th, zeta2, zeta2_dot, u0, u1, pose_d, vel_d, acc_d, kx, ky,
+                       kth):
     """
     Evaluate the pose tracker on floats: its reference in the chained u and its rate.
 
-    x, y, th: the robot (odom frame); zeta2, z3: its chained coordinates;
-    u0, u1: the measured u_1, u_2 of (7); pose_d, vel_d, acc_d: (x_d, y_d,
-    theta_d), (v_d, w_d), (v_d_dot, w_d_dot) of the path. Return (a11, a12,
-    u1r, u2r, u1r_dot, u2r_dot): A1 = (a11, a12), u_r^1 = (w_r, v_r - zeta2
-    w_r) and its rate from the measured velocities.
+    x, y, th: the robot (odom frame); zeta2 and its rate: the chained
+    coordinate the law's u_2 = v - zeta2 u_1 is taken with; u0, u1: the
+    measured u_1, u_2 of (7); pose_d, vel_d, acc_d: (x_d, y_d, theta_d),
+    (v_d, w_d), (v_d_dot, w_d_dot) of the path. Return (a11, a12, u1r, u2r,
+    u1r_dot, u2r_dot): A1 = (a11, a12), u_r^1 = (w_r, v_r - zeta2 w_r) and
+    its rate from the measured velocities.
     """
     xd, yd, thd = pose_d
     vd, wd = vel_d
@@ -107,7 +109,7 @@ def pose_tracker_terms(x, y, th, zeta2, z3, u0, u1, pose_d, vel_d, acc_d, kx, ky
     wr_dot = wd_dot + ad * ky * el + vd * ky * el_dot + kth * cos_e * eth_dot
     vr_dot = ad * cos_e - vd * sin_e * eth_dot + kx * ef_dot
     u2r = vr - zeta2 * wr                                               # u_2 = v - zeta2 u_1
-    u2r_dot = vr_dot - z3 * u0 * wr - zeta2 * wr_dot                    # zeta2_dot = z3 u_1
+    u2r_dot = vr_dot - zeta2_dot * wr - zeta2 * wr_dot
     return -ef * zeta2 - sin_e / ky, -ef, wr, u2r, wr_dot, u2r_dot
 
 

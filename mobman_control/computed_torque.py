@@ -46,7 +46,8 @@ import numpy as np
 from .law import implausible, Telemetry
 from .law_state import LawState
 from .law_terms import (chained_errors, clip, control_efforts, estimated_constraint,
-                        force_terms, hybrid_signals, integrate_filters, low_pass, saturate)
+                        force_terms, hybrid_signals, integrate_filters, low_pass, saturate,
+                        tool_inertia)
 from .measurement import MeasurementError
 from .params import ConfigError, JOINTS
 
@@ -269,15 +270,19 @@ class ComputedTorqueLaw:
         mu, vt = st.mu.tolist(), st.vartheta.tolist()
         (c, s, zeta2, z3, u, e, e_arm, a11, s3, eta_dot, u_t, u_r, r,
          u_r_dot) = chained_errors(q, q_dot, t, ref, st.eta, mu, p)
-        (_, _, _, _, n, j2, l_row, jcal, l_dot, _) = estimated_constraint(
+        (_, _, jz, _, n, j2, l_row, jcal, l_dot, _) = estimated_constraint(
             q, c, s, zeta2, self.w[0], self.w[1], st.l_row_prev, st.jcal4_prev, h, g,
             ref.surface)
         st.l_row_prev, st.jcal4_prev = l_row, jcal
+        if p.tool_inertia:                                  # as the adaptive law reads F
+            f = tool_inertia(f, jz, u, g.tool_mass)
         lam, e_lam, in_contact, _, vt_dot = force_terms(f, n, j2, vt, ref.force, p)
         sigma, v, v_dot4, sig_norm = hybrid_signals(r, u_r, u_r_dot, l_row, l_dot, vt, vt_dot)
         v_dot = (u_r_dot[0], u_r_dot[1], u_r_dot[2] - vt_dot[0], u_r_dot[3] - vt_dot[1],
                  v_dot4)                                       # v = L u_r - vartheta (32)
-        model = self.model.inverse_dynamics(q, u, v_dot, ref.path.origin).tolist()
+        # zeta2 about the point chained_errors took it about (the pose tracker's: p_d(t))
+        origin = ref.path.pose(t)[:2] if ref.tracker == 'unicycle' else ref.path.origin
+        model = self.model.inverse_dynamics(q, u, v_dot, origin).tolist()
         tau_unsat, st.out_of_contact, approaching = control_efforts(
             sigma, 0.0, a11, s3, j2, u, e_lam, st.force_integral, in_contact,
             st.out_of_contact, h, [-m for m in model], zeta2, ref.force, g, p)

@@ -35,7 +35,7 @@ from .law_state import LawState
 from .law_terms import (chained_errors, clip, control_efforts, estimated_constraint,
                         force_terms, hybrid_signals, integrate_estimates, integrate_filters,
                         low_pass, robust_term, saturate, surface_compensation, surface_rate_41,
-                        surface_rate_from_force)
+                        surface_rate_from_force, tool_inertia)
 from .measurement import MeasurementError
 from .params import Config
 from .reference import Reference
@@ -259,6 +259,8 @@ class ForceMotionLaw:
          jcal_dot) = estimated_constraint(q, c, s, zeta2, w1, w2, st.l_row_prev,
                                           st.jcal4_prev, h, g, ref.surface)
         st.l_row_prev, st.jcal4_prev = l_row, jcal
+        if p.tool_inertia:
+            f = tool_inertia(f, jz, u, g.tool_mass)
         lam, e_lam, in_contact, e_f, vt_dot = force_terms(f, n, j2, vt, ref.force, p)  # (29)
         sigma, v, v_dot4, sig_norm = hybrid_signals(r, u_r, u_r_dot, l_row, l_dot, vt,
                                                     vt_dot)                       # (31)-(35)

@@ -27,13 +27,19 @@ runner and the demo hand the law and the controller node the very numbers
 the simulator is built from.
 """
 
+import math
+import re
+
 from .kinematics import Geometry
 from .params import check_value
 from .params import ConfigError
 from .params import TASK_SCHEMA
+from .paths import Delayed
 from .paths import KINDS
 from .paths import path_from_dict
 from .paths import PathError
+from .paths import ramped_in
+from .paths import Waypoints
 from .reference import choose_tracker
 from .reference import Reference
 from .reference import TaskError
@@ -113,7 +119,7 @@ def path_of(values):
             value = None                          # 0: the default (accel, no bound)
         mapping[key] = value
     try:
-        return path_from_dict(mapping)
+        return ramped_in(path_from_dict(mapping), values['desired.ramp_time'])
     except PathError as exc:
         raise PathError(f'desired.{exc}') from None
 
@@ -141,10 +147,43 @@ def law_from_values(values):
     return geometry, reference, float(values['control_period'])
 
 
+def path_from_poses(points, start, t0, values):
+    """
+    Return the Path of a reference topic's poses: waypoints from the robot, timed by the limits.
+
+    points: the poses' (x, y) in the odom frame; start: the robot's (x, y),
+    put first unless the first pose is within 5 cm of it; t0: when the
+    motion starts (s, the law's clock). The timing is planned as for
+    desired.path waypoints, from rest to rest within desired.speed,
+    desired.accel, desired.lateral_accel and desired.yaw_rate. Raises
+    PathError naming the pose (``reference.poses[i]``) for a non-finite or
+    repeated pose or a path that turns back on itself.
+    """
+    pts = [tuple(p) for p in points]
+    for i, (x, y) in enumerate(pts):
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise PathError(f'reference.poses[{i}]: not finite: ({x!r}, {y!r})')
+    first = 0
+    if not pts or math.hypot(pts[0][0] - start[0], pts[0][1] - start[1]) > 0.05:
+        pts.insert(0, tuple(start))
+        first = 1                                  # points[k] is poses[k - 1]
+    if len(pts) < 2:
+        raise PathError('reference.poses: needs a pose away from the robot')
+    lateral, yaw = values['desired.lateral_accel'], values['desired.yaw_rate']
+    try:
+        path = Waypoints(pts, values['desired.speed'], values['desired.accel'],
+                         lateral if lateral > 0.0 else None, yaw if yaw > 0.0 else None)
+    except PathError as exc:
+        text = re.sub(r'^points\[(\d+)\]',
+                      lambda m: f'poses[{int(m.group(1)) - first}]', str(exc))
+        raise PathError('reference.' + text.replace('points:', 'poses:', 1)) from None
+    return Delayed(path, t0)
+
+
 def law_setup(scenario):
     """Return (Geometry, Reference, dt) of the law for a scenario (through its values)."""
     return law_from_values(controller_values(scenario))
 
 
 __all__ = ['ConfigError', 'PathError', 'TaskError', 'controller_values', 'desired_values',
-           'law_from_values', 'law_setup', 'path_of', 'ramp']
+           'law_from_values', 'law_setup', 'path_from_poses', 'path_of', 'ramp']

@@ -97,16 +97,19 @@ def chained_errors(q, q_dot, t, ref, eta, mu, p):
     """
     x, y, th, th1, th2, _ = q
     dx, dy, dth, dth1, dth2, dth3 = q_dot
-    ox, oy = ref.path.origin
+    path = ref.path
+    tracking = ref.tracker == 'unicycle'
+    pose_d = path.pose(t) if tracking else None
+    ox, oy = pose_d[:2] if tracking else path.origin                   # see _pose_tracker_loop
     xo, yo = x - ox, y - oy                                            # about the origin
     c, s = math.cos(th), math.sin(th)
     zeta2 = xo * c + yo * s                                            # zeta = T11 q_v (6)
     z3 = -xo * s + yo * c
     u0 = dth                                                           # u of (7)
     u1 = (-s * dx + c * dy) - zeta2 * dth
-    if ref.tracker == 'unicycle':
+    if tracking:
         e, a11, a12, eta_dot, u1r, u2r, urd0, urd1 = _pose_tracker_loop(
-            x, y, th, zeta2, z3, u0, u1, t, ref.path, eta, p)
+            x, y, th, zeta2, z3, u0, u1, t, path, pose_d, eta, p)
     else:
         e, a11, a12, eta_dot, u1r, u2r, urd0, urd1 = _chained_loop(
             th, zeta2, z3, u0, u1, t, ref.path, eta, p)
@@ -149,17 +152,24 @@ def _chained_loop(th, zeta2, z3, u0, u1, t, path, eta, p):
     return (e1, e2, e3), a11, s3, eta_dot, u1r, u2r, eta_dot + ud1_dot, u2r_dot
 
 
-def _pose_tracker_loop(x, y, th, zeta2, z3, u0, u1, t, path, eta, p):
+def _pose_tracker_loop(x, y, th, zeta2, z3, u0, u1, t, path, pose_d, eta, p):
     """
     Return the pose tracker's base loop (chained.pose_tracker_terms) in _chained_loop's form.
 
-    e is the chained error about the path's origin (for the telemetry); eta
-    is not used and decays at k0.
+    The tracker needs no chained form, so its zeta is taken about the moving
+    desired point p_d(t): zeta2 and zeta3 are then the position error in the
+    robot's frame, and u_2 = v - zeta2 u_1 stays close to the forward speed
+    however far the path runs from any fixed point (about a fixed origin
+    zeta2 grows with the distance and the sigma loop's yaw gain with its
+    square). zeta_d = (theta_d, 0, 0), so e = (theta - theta_d, zeta2,
+    zeta3), and zeta2 moves at zeta3 u_1 + v_d sin(theta_d - theta). eta is
+    not used and decays at k0.
     """
-    zeta_d = path.chained(t)[0]
-    e = (wrap_angle(th - zeta_d[0]), zeta2 - zeta_d[1], z3 - zeta_d[2])
+    vel_d = path.velocity(t)
+    e = (wrap_angle(th - pose_d[2]), zeta2, z3)
+    zeta2_dot = z3 * u0 + vel_d[0] * math.sin(pose_d[2] - th)
     a11, a12, u1r, u2r, urd0, urd1 = pose_tracker_terms(
-        x, y, th, zeta2, z3, u0, u1, path.pose(t), path.velocity(t), path.acceleration(t),
+        x, y, th, zeta2, zeta2_dot, u0, u1, pose_d, vel_d, path.acceleration(t),
         p.k_x, p.k_y, p.k_theta)
     return e, a11, a12, -p.k0 * eta, u1r, u2r, urd0, urd1
 
@@ -209,6 +219,25 @@ def estimated_constraint(q, c, s, zeta2, w1, w2, l_prev, jcal_prev, h, g, surfac
         jcal_dot = (jcal - jcal_prev) / h
     return (sx, sy, (jz0, jz1, jz23, jz24), grad_norm, (n0, n1, n2),
             (j2_0, j2_1, j2_2, j2_3, j2_4), (l0, l1, l2, l3), jcal, l_dot, jcal_dot)
+
+
+def tool_inertia(f, jz, u, tool_mass):
+    """
+    Return the contact force with the tool's centripetal inertia put back: F + m (w x v_tip).
+
+    The sensor between arm and tool reads F - m a_tool (the weight is taken
+    out by the measurement); on a turning base the tool's acceleration is
+    mostly w x v_tip, w = u_1 the yaw rate and v_tip = J_zeta u the tip's
+    velocity (rows 0 and 1 of jz). At 2 m/s on the 2 m circle this is
+    0.1 N across the surface, 0.6 degrees of the force's direction: more
+    than a 2 degree plane's slope can spare.
+    """
+    fx, fy, fz = f
+    (j00, j01, j02, j03, j04), (j10, j11, j12, j13, j14) = jz[0], jz[1]
+    u0, u1, u2, u3, u4 = u
+    vx = j00 * u0 + j01 * u1 + j02 * u2 + j03 * u3 + j04 * u4
+    vy = j10 * u0 + j11 * u1 + j12 * u2 + j13 * u3 + j14 * u4
+    return fx - tool_mass * u0 * vy, fy + tool_mass * u0 * vx, fz
 
 
 def force_terms(f, n, j2, vartheta, lam_d, p):

@@ -95,14 +95,14 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          'K_u1: integral gains on the arm velocity error of (30) (not given in the paper)',
          paper=(1.0, 1.0)),
     # The pose tracker of paths that stop turning (desired.tracker, chained.py).
-    Spec('k_x', 'double', 2.0, 1e-6, 1e3,
+    Spec('k_x', 'double', 4.0, 1e-6, 1e3,
          'pose tracker: gain (1/s) on the forward position error'),
     Spec('k_y', 'double', 8.0, 1e-6, 1e4,
          'pose tracker: gain (1/m^2) on the lateral position error, times v_d'),
-    Spec('k_theta', 'double', 4.0, 1e-6, 1e3,
+    Spec('k_theta', 'double', 6.0, 1e-6, 1e3,
          'pose tracker: gain (1/s) on the heading error'),
     # Dynamic loop (38).
-    Spec('k_sigma', 'double[5]', (1.0, 1.0, 1.0, 1.0, 1.0), 0.0, 1e4,
+    Spec('k_sigma', 'double[5]', (20.0, 20.0, 1.0, 1.0, 1.0), 0.0, 1e4,
          'K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3',
          paper=(1.0, 1.0, 1.0, 1.0, 1.0)),
     Spec('gamma', 'double[5]', (0.1,) * 5, 0.0, 1e3,
@@ -141,7 +141,7 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
     Spec('surface_initial', 'double', 0.005, 1e-6, 10.0,
          'initial estimate of the surface parameter alpha (W_hat = [a, a])', live=False,
          paper=0.005),
-    Spec('surface_gain', 'double', 10.0, 0.0, 1e4,
+    Spec('surface_gain', 'double', 1.0, 0.0, 1e4,
          'rate (1/s) of the normalised force-direction surface estimator', paper=10.0),
     Spec('surface_bounds', 'double[2]', (0.001, 0.5), 0.0, 100.0,
          'projection interval of W_hat', paper=(0.001, 0.5)),
@@ -183,6 +183,9 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
     Spec('drop_measured_acceleration', 'bool', True,
          description='leave the measured-acceleration term out of Y1 (it closes an '
          'algebraic loop)', paper=False),
+    Spec('tool_inertia', 'bool', True,
+         description="put the tool's centripetal inertia m (w x v_tip) back into the "
+         'measured contact force', paper=False),
     Spec('use_tau_h', 'bool', False,
          description='add the surface-error compensation tau_h of (40)', paper=True),
     Spec('contact_loss_mode', 'bool', True,
@@ -271,6 +274,9 @@ TASK_SCHEMA = (
           'waypoints: largest lateral acceleration (m/s^2); 0 = desired.accel', 0.0, 100.0),
     _node('controller', 'desired.yaw_rate', 'double', 0.0,
           'waypoints: largest yaw rate (rad/s); 0 = no bound', 0.0, 100.0),
+    _node('controller', 'desired.ramp_time', 'double', 0.0,
+          'enter the path from rest: its speed rises smoothly from 0 over this time (s); '
+          '0 starts on the path at its full speed (the paper)', 0.0, 1e3),
     _node('controller', 'desired.tracker', 'string', 'auto',
           'base loop: chained (the paper (28): needs a path that keeps turning), unicycle '
           '(a pose tracker, beyond the paper) or auto (chained when the yaw rate u_d1 of the '

@@ -492,6 +492,98 @@ def _check_points(points):
     return out
 
 
+class RampedIn(Path):
+    """
+    A path entered from rest: q_d(t) = inner(tau(t)), tau's rate rising from 0 to 1 over T.
+
+    tau_dot = S(t / T) with the quintic smoothstep S(x) = 10 x^3 - 15 x^4 + 6 x^5
+    (C2: the reference's acceleration is continuous, and zero at t = 0), so
+    tau = T (2.5 x^4 - 3 x^5 + x^6) for t <= T and t - T / 2 after: the path
+    then runs T / 2 behind the inner one. With p' the inner path's rates:
+    v = tau_dot v'(tau), omega = tau_dot omega'(tau), and the accelerations
+    tau_ddot v' + tau_dot^2 v'_dot (the same for omega).
+    """
+
+    def __init__(self, inner, ramp_time):
+        """Wrap inner; ramp_time T > 0 (s)."""
+        self.inner = inner
+        self.ramp = _check('ramp_time', ramp_time, positive=True)
+        self.origin = inner.origin
+        self.key = (type(inner).__name__, inner.key, self.ramp)
+        self.duration = inner.duration + 0.5 * self.ramp
+
+    def span(self):
+        """Return the ramp and the inner path's span."""
+        return self.ramp + self.inner.span()
+
+    def warp(self, t):
+        """Return tau, tau_dot, tau_ddot at t."""
+        if t <= 0.0:
+            return t, 0.0, 0.0    # at rest at the start (tau = t <= 0: the inner start)
+        T = self.ramp
+        if t >= T:
+            return t - 0.5 * T, 1.0, 0.0
+        x = t / T
+        x2 = x * x
+        return (T * x2 * x2 * (2.5 - 3.0 * x + x2), x2 * x * (10.0 - 15.0 * x + 6.0 * x2),
+                30.0 * x2 * (1.0 - x) * (1.0 - x) / T)
+
+    def pose(self, t):
+        """Return the inner pose at tau(t) (at rest on the inner start for t <= 0)."""
+        return self.inner.pose(max(self.warp(t)[0], 0.0))
+
+    def velocity(self, t):
+        """Return tau_dot times the inner rates."""
+        tau, rate, _ = self.warp(t)
+        v, w = self.inner.velocity(max(tau, 0.0))
+        return rate * v, rate * w
+
+    def acceleration(self, t):
+        """Return tau_ddot v' + tau_dot^2 v'_dot and the same for omega."""
+        tau, rate, accel = self.warp(t)
+        tau = max(tau, 0.0)
+        v, w = self.inner.velocity(tau)
+        a, w_dot = self.inner.acceleration(tau)
+        return accel * v + rate * rate * a, accel * w + rate * rate * w_dot
+
+
+class Delayed(Path):
+    """A path started at t0 instead of 0: q_d(t) = inner(t - t0), at rest on its start before."""
+
+    def __init__(self, inner, t0):
+        """Wrap inner, started at t0 (s)."""
+        self.inner = inner
+        self.t0 = _check('t0', t0)
+        self.origin = inner.origin
+        self.key = (type(inner).__name__, inner.key, self.t0)
+        self.duration = inner.duration + self.t0
+
+    def span(self):
+        """Return the inner path's span."""
+        return self.inner.span()
+
+    def sample_times(self, samples):
+        """Return the inner path's sample times, shifted by t0."""
+        return [t + self.t0 for t in self.inner.sample_times(samples)]
+
+    def pose(self, t):
+        """Return the inner pose at t - t0."""
+        return self.inner.pose(t - self.t0)
+
+    def velocity(self, t):
+        """Return the inner velocity at t - t0."""
+        return self.inner.velocity(t - self.t0)
+
+    def acceleration(self, t):
+        """Return the inner acceleration at t - t0."""
+        return self.inner.acceleration(t - self.t0)
+
+
+def ramped_in(path, ramp_time):
+    """Return path entered from rest over ramp_time (s), or path itself when ramp_time is 0."""
+    return path if ramp_time == 0.0 else RampedIn(path, ramp_time)
+
+
 #: Every kind's constructor and keys; the optional keys with their defaults.
 KINDS = {
     'circle': (lambda m: Circle(m['center_x'], m['center_y'], m['radius'], m['rate']),

@@ -48,16 +48,18 @@ def choose_tracker(choice, path, min_yaw_rate):
     Return 'chained' or 'unicycle' for the path under choice ('auto', 'chained', 'unicycle').
 
     auto takes the chained loop when the path's |u_d1| stays at or above
-    min_yaw_rate (rad/s) over its span, else the unicycle tracker, for the
-    whole run. An explicit 'chained' on a path that turns slower than
-    min_yaw_rate is refused (TaskError): the loop would not converge there.
+    min_yaw_rate (rad/s) over its span (after its ramp-in, if it has one:
+    the chained loop starts on the path, so the ramp's slow start costs it
+    nothing), else the unicycle tracker, for the whole run. An explicit
+    'chained' on a path that turns slower than min_yaw_rate is refused
+    (TaskError): the loop would not converge there.
     """
     if choice not in TRACKERS:
         raise TaskError(f'desired.tracker: must be one of {", ".join(TRACKERS)}, '
                         f'got {choice!r}')
     if choice == 'unicycle':
         return choice
-    turning = path.bounds().min_ud1
+    turning = getattr(path, 'inner', path).bounds().min_ud1     # after a ramp-in
     if turning >= min_yaw_rate:
         return 'chained'
     if choice == 'chained':
@@ -66,6 +68,24 @@ def choose_tracker(choice, path, min_yaw_rate):
                         f'rad/s); this one turns as slowly as {turning:.3g} rad/s: use auto '
                         'or unicycle')
     return 'unicycle'
+
+
+def check_reachable(path, speed_max, lateral_accel_max, key='desired.path'):
+    """
+    Refuse (TaskError naming key) a path faster or tighter than the base's reference bounds.
+
+    speed_max and lateral_accel_max are the law's bounds of its base
+    reference (bound_references): a path beyond them would be tracked with
+    a clipped reference, a steady error the user did not ask for.
+    """
+    b = path.bounds()
+    if b.speed > speed_max * (1.0 + 1e-9):
+        raise TaskError(f'{key}: the path needs a forward speed of {b.speed:.3g} m/s, above '
+                        f'speed_max = {speed_max:g} m/s')
+    if b.lateral_accel > lateral_accel_max * (1.0 + 1e-9):
+        raise TaskError(f'{key}: the path needs a lateral acceleration of '
+                        f'{b.lateral_accel:.3g} m/s^2, above lateral_accel_max = '
+                        f'{lateral_accel_max:g} m/s^2')
 
 
 @dataclass(frozen=True)

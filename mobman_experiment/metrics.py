@@ -185,7 +185,7 @@ def _rows_summary(a, dt_row, contact_threshold=1.0, first_second=1.0):
 
 
 def compute_metrics(rec_or_arrays, summary=None, alpha_true=None, effort_limits=None,
-                    sim_seconds=None, wall_seconds=None, window=5.0):
+                    sim_seconds=None, wall_seconds=None, window=5.0, surface_w=None):
     """
     Compute the metrics of one run as a JSON-serialisable dict.
 
@@ -195,7 +195,10 @@ def compute_metrics(rec_or_arrays, summary=None, alpha_true=None, effort_limits=
     given, and flagged by ``accumulators == 'rows'``); alpha_true: the true
     surface parameter (falls back to the summary, then the alpha_true
     column); effort_limits: the five effort limits; window: the settling
-    window (s) over which the RMS errors are taken.
+    window (s) over which the RMS errors are taken; surface_w: (W_hat, W)
+    at the end of a run on a surface other than the paper's paraboloid,
+    whose alpha_error_pct is then the error of the whole parameter vector,
+    100 |W_hat - W| / |W|.
     """
     source = 'exact'
     if summary is None and hasattr(rec_or_arrays, 'summary'):
@@ -253,6 +256,12 @@ def compute_metrics(rec_or_arrays, summary=None, alpha_true=None, effort_limits=
                                     / abs(m['alpha_true']))
     else:
         m['alpha_error_pct'] = None
+    if surface_w is not None:
+        w_hat, w_true = (np.asarray(v, dtype=float) for v in surface_w)
+        m['final_w_hat'], m['w_true'] = w_hat.tolist(), w_true.tolist()
+        size = float(np.linalg.norm(w_true))
+        m['alpha_error_pct'] = _num(100.0 * float(np.linalg.norm(w_hat - w_true)) / size) \
+            if size > 0.0 else None
 
     max_tau = [_num(x) for x in summary['max_abs_torque']]
     m['max_abs_torque'] = max_tau

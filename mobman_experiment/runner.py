@@ -113,7 +113,11 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
     law = build_law(scenario, config, geometry, reference, dt)
     rec = Recorder(dt, record_every=record_every,
                    contact_threshold=config.contact_threshold)
-    alpha_true = scenario.surface.alpha
+    # The surface's true W: the paraboloid's alpha (the paper's), or a plane's mean slope
+    # in the alpha_true column and the whole vector in the metrics.
+    plane = scenario.surface.shape == 'plane'
+    w_true = (scenario.surface.tilt_x, scenario.surface.tilt_y) if plane else None
+    alpha_true = 0.5 * (w_true[0] + w_true[1]) if plane else scenario.surface.alpha
     bar = _Progress(steps, progress)
     inject = FaultInjector(faults) if faults is not None and faults.active else None
     tau = np.zeros(5)
@@ -167,6 +171,7 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
     bar.close()
     wall = time.perf_counter() - wall0
     metrics = compute_metrics(rec, rec.summary(), alpha_true=alpha_true, effort_limits=limits,
-                              sim_seconds=rec.calls * dt, wall_seconds=wall)
+                              sim_seconds=rec.calls * dt, wall_seconds=wall,
+                              surface_w=(tuple(law.w_hat.tolist()), w_true) if plane else None)
     metrics['variant'] = config.variant
     return RunResult(rec, metrics, law, limits)

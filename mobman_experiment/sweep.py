@@ -51,7 +51,7 @@ from .inputs import split_overrides
 from .metrics import write_json
 from .runner import run
 
-CASE_KEYS = frozenset({'name', 'controller', 'set', 'faults', 'duration'})
+CASE_KEYS = frozenset({'name', 'controller', 'scenario', 'set', 'faults', 'duration'})
 SAFE_TILT_RAD = 0.3
 
 
@@ -119,6 +119,11 @@ def _case_inputs(case, where, scenario_path, controller_path):
     path = package_file('config', ctrl) if ctrl else controller_path
     if ctrl and not os.path.exists(path):
         raise SweepError(f'{where}: controller file {ctrl} not found')
+    scen = case.get('scenario')
+    if scen is not None:
+        scenario_path = package_file('config', 'scenarios', str(scen))
+        if not os.path.exists(scenario_path):
+            raise SweepError(f'{where}: scenario file {scen} not found in config/scenarios')
     try:
         return load_inputs(scenario_path, path, _sets(case, where), case.get('faults'))
     except SweepError:

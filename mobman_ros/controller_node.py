@@ -17,7 +17,8 @@ The controller node: the force/motion law behind ROS 2 topics and parameters.
 
 Subscribes ``joint_states`` (sensor_msgs/JointState), ``odom``
 (nav_msgs/Odometry) and ``wrench`` (geometry_msgs/WrenchStamped), relative
-names so they remap; pairs the three by exact stamp; builds the law's input
+names so they remap, and ``~/reference`` (nav_msgs/Path: a new path to
+follow, docs/tasks.md); pairs the three by exact stamp; builds the law's input
 with ``mobman_control.measurement.from_sensors`` from the message fields
 (the same call the in-process runner makes) and publishes
 ``~/effort_commands`` (std_msgs/Float64MultiArray, one value per joint in the
@@ -42,14 +43,18 @@ from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
-from mobman_control.law import ForceMotionLaw
+from mobman_control.controllers import make_law
 from mobman_control.law_setup import law_from_values
+from mobman_control.law_setup import path_from_poses
 from mobman_control.law_setup import ramp
 from mobman_control.measurement import from_sensors
 from mobman_control.measurement import MeasurementError
 from mobman_control.measurement import sensor_reading_at_rest
 from mobman_control.params import ConfigError
+from mobman_control.reference import check_reachable
+from mobman_control.reference import choose_tracker
 from nav_msgs.msg import Odometry
+from nav_msgs.msg import Path as PathMsg
 from rclpy.clock import Clock
 from rclpy.clock import ClockType
 from rclpy.node import Node
@@ -91,12 +96,19 @@ class ControllerNode(Node):
             raise ValueError(str(exc)) from None
         # The robot and the task: the node's own read-only parameters, no scenario file.
         self.geometry, self.reference, self.dt = law_from_values(values)
+        config = self._live.config
+        check_reachable(self.reference.path, config.speed_max, config.lateral_accel_max)
         self.tool_mass = self.geometry.tool_mass
-        self.law = ForceMotionLaw(self._live.config, self.geometry, self.reference, self.dt)
+        try:
+            self.law = make_law(config, self.geometry, self.reference, self.dt)
+        except ConfigError as exc:
+            raise ValueError(str(exc)) from None
+        self._task = values                 # desired.*: the limits a ~/reference is timed by
         self.joints = values['joints']
         self._arm_joints = self.joints[2:]
         self.sensor_frame = values['sensor_frame']
         self.odom_frames = (values['odom_frame'], values['base_frame'])
+        self._task_frame = values['odom_frame']
         self.state_timeout = values['state_timeout']
         self._publish_state = values['publish_state']
         self.state_batch = values['state_batch']
@@ -121,6 +133,7 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, 'odom', self._on_odom, sensor_qos, raw=raw)
         self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, sensor_qos,
                                  raw=raw)
+        self.create_subscription(PathMsg, '~/reference', self._on_reference, qos)
         self._cmd_pub = self.create_publisher(Float64MultiArray, '~/effort_commands', qos)
         self._state_pub = self.create_publisher(Float64MultiArray, '~/state', 1000)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
@@ -143,7 +156,7 @@ class ControllerNode(Node):
         self.refused = {'stale': 0, 'non_finite': 0, 'missing_joint': 0,
                         'wrong_frame': 0, 'timeout': 0, 'future': 0, 'out_of_order': 0,
                         'bad_length': 0, 'duplicate_joint': 0, 'implausible': 0,
-                        'law_fault': 0}
+                        'law_fault': 0, 'reference': 0}
         self.last_tau = list(self._zeros)
         self._last_ns = None               # the last stamp answered (each is answered once)
         self._law_ns = None                # the last stamp the law ran on
@@ -186,6 +199,48 @@ class ControllerNode(Node):
         h = self.dt if self._law_ns is None else max(0.0, (ns - self._law_ns) * 1e-9)
         self.law.reference = replace(ref, force=ramp(ref.force, self._force_target,
                                                      self._force_ramp, h))
+
+    def _on_reference(self, msg):
+        """
+        Take a nav_msgs/Path on ~/reference as the path to follow from now on, or refuse it.
+
+        The poses are the geometry (odom frame; their orientations and stamps
+        are not used): the path is planned from the robot's position through
+        them, from rest to rest, within desired.speed, desired.accel,
+        desired.lateral_accel and desired.yaw_rate, and starts at the
+        message's stamp (or at once, if that has passed). A refusal names its
+        cause and leaves the current path in force.
+        """
+        try:
+            path, tracker = self._reference_of(msg)
+        except ValueError as exc:
+            self.refused['reference'] += 1
+            self.get_logger().warning(f'reference refused, the current path kept: {exc}')
+            return
+        self.law.reference = replace(self.law.reference, path=path, tracker=tracker)
+        self.get_logger().info(
+            f'reference accepted: {len(msg.poses)} poses, {path.duration - path.t0:.2f} s '
+            f'from t = {path.t0:.3f} s, on the {tracker} loop')
+
+    def _reference_of(self, msg):
+        """Return (path, tracker) of a ~/reference message; ValueError names the cause."""
+        frame = self._task_frame
+        if msg.header.frame_id != frame:
+            raise ValueError(f'reference.header.frame_id: {msg.header.frame_id!r}, the '
+                             f'path must be given in {frame!r} (odom_frame)')
+        if self._last_reading is None or self._law_ns is None:
+            raise ValueError('no state received yet: the path starts at the robot')
+        if not msg.poses:
+            raise ValueError('reference.poses: empty')
+        q = self._last_reading[0]
+        now = self._law_ns * 1e-9
+        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        points = [(p.pose.position.x, p.pose.position.y) for p in msg.poses]
+        path = path_from_poses(points, (q[0], q[1]), max(now, stamp), self._task)
+        config = self.law.config
+        check_reachable(path, config.speed_max, config.lateral_accel_max, 'reference')
+        return path, choose_tracker(self._task['desired.tracker'], path,
+                                    self._task['desired.tracker_min_yaw_rate'])
 
     # -- input ---------------------------------------------------------------
     # Each topic gives the synchroniser the values the cycle uses: joint states

@@ -121,9 +121,10 @@ class SurfaceParams:
 
     alpha: float = _pos('paraboloid: true alpha of Phi')
     c: float = _pos('true c of Phi (m): the height at the centre')
-    kind: str = _choice('sphere', 'heightfield',
+    kind: str = _choice('sphere', 'heightfield', 'box',
                         doc='sphere: a primitive fitted to the band (paraboloid only); '
-                            'heightfield: the exact surface on a grid')
+                            'heightfield: the exact surface on a grid; box: a box whose '
+                            'top face is the plane (plane only)')
     fit_rho_min: float = _nonneg('sphere: radius where heights match exactly (inner)')
     fit_rho_max: float = _pos('sphere: radius where heights match exactly (outer)')
     grid_spacing: float = _num(0.001, 0.1, doc='heightfield: grid spacing (m)')
@@ -374,8 +375,11 @@ def _check_consistency(s):
     if s.surface.fit_rho_min >= s.surface.fit_rho_max:
         raise ScenarioError('surface.fit_rho_min', 'must be below surface.fit_rho_max')
     if s.surface.shape == 'plane' and s.surface.kind == 'sphere':
-        raise ScenarioError('surface.kind', 'a plane is simulated as a heightfield: set '
-                            'surface.kind: heightfield')
+        raise ScenarioError('surface.kind', 'a plane is simulated as a box or a heightfield: '
+                            'set surface.kind: box')
+    if s.surface.shape == 'paraboloid' and s.surface.kind == 'box':
+        raise ScenarioError('surface.kind', 'a box is a plane: a paraboloid is simulated as '
+                            'a sphere or a heightfield')
 
 
 def scenario_from_dict(raw, overrides=None):

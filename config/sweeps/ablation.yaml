@@ -37,3 +37,31 @@ cases:
     set: [k0=10.0, k1=10.0]
   - name: speed_max 3, a_lat 4
     set: [speed_max=3.0, lateral_accel_max=4.0]
+  # The changes of this round (docs/theory.md, 14-16), on the paper scenario and on
+  # the scenarios that showed the need for them.
+  - name: K_sigma = I (before 14)
+    set: ['k_sigma=[1.0, 1.0, 1.0, 1.0, 1.0]']
+  - name: no tool inertia (15)
+    set: [tool_inertia=false]
+  - name: surface_gain 10 (before 16)
+    set: [surface_gain=10.0]
+  - name: circle_offset
+    scenario: circle_offset.yaml
+  - name: circle_offset, K_sigma = I
+    scenario: circle_offset.yaml
+    set: ['k_sigma=[1.0, 1.0, 1.0, 1.0, 1.0]']
+  - name: tilted_plane
+    scenario: tilted_plane.yaml
+  - name: tilted_plane, no tool inertia
+    scenario: tilted_plane.yaml
+    set: [tool_inertia=false]
+  - name: tilted_plane, surface_gain 10
+    scenario: tilted_plane.yaml
+    set: [surface_gain=10.0]
+  - name: figure_eight
+    scenario: figure_eight.yaml
+    duration: 30.0
+  - name: figure_eight, k_x 2, k_theta 4
+    scenario: figure_eight.yaml
+    duration: 30.0
+    set: [k_x=2.0, k_theta=4.0]

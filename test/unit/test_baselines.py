@@ -119,7 +119,10 @@ def _pd_by_hand(config, g, ref, t, q, q_dot, force):
 def test_the_pd_laws_efforts_are_its_equations_for_known_errors(paper):
     """For errors a few cm and degrees off the task, tau = B2^-1 (-K sigma - A1 + J2^T c_n)."""
     _, geometry, reference, dt, _ = paper
-    config = load_config(PD_FILE)
+    # K_sigma = 1: these velocity errors then stay below the effort limits, so the
+    # equations are compared unclipped; the tool's inertia (tested in test_law_terms)
+    # is left out of the hand-written force.
+    config = load_config(PD_FILE).replace(k_sigma=(1.0,) * 5, tool_inertia=False)
     rng = np.random.default_rng(5)
     for _ in range(20):
         t = rng.uniform(0.0, 6.0)

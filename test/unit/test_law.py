@@ -105,7 +105,7 @@ def test_surface_estimate_from_force_direction_converges_on_a_static_contact():
     alpha = 0.05
     n = np.array([2 * alpha * chi[0], 2 * alpha * chi[1], 1.0])
     force = 10.0 * n / np.linalg.norm(n)
-    for k in range(2000):
+    for k in range(int(10.0 / cfg.surface_gain / 1e-3)):     # ten time constants
         law.step(Measurement(k * 1e-3, q, np.zeros(6), force))
     assert abs(law.w_hat[0] - alpha) < 1e-3 * alpha
     # chi_y = d = 0.5 here: W2 is observable too and converges.

@@ -295,6 +295,21 @@ def test_omega_hat_rate_and_tau_h():
                    + (p.k_lambda + 1.0) * d_j2 * e_lam)                   # (40), Remark 4.2
 
 
+def test_tool_inertia_adds_m_w_cross_v_tip():
+    """F + m (w e_z x v_tip), v_tip = J_zeta u from the tip's Jacobian (kinematics)."""
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        q, q_dot, u = _random_state(rng)
+        c, s = math.cos(q[2]), math.sin(q[2])
+        jz = terms.estimated_constraint(tuple(q), c, s, q[0] * c + q[1] * s, 0.05, 0.05, None,
+                                        None, 1e-3, G, PARABOLOID)[2]
+        f = rng.normal(size=3)
+        v_tip = kin.tip_jacobian_u(q, G) @ u
+        expected = f + 0.3 * np.cross([0.0, 0.0, u[0]], v_tip)
+        _close(terms.tool_inertia(tuple(f), jz, tuple(u), 0.3), expected, 1e-12)
+    assert terms.tool_inertia((1.0, 2.0, 3.0), jz, tuple(u), 0.0) == (1.0, 2.0, 3.0)
+
+
 def test_surface_rate_41():
     rng = np.random.default_rng(9)
     for _ in range(100):

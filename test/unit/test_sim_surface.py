@@ -69,3 +69,50 @@ def test_simulated_body_has_the_expected_height(kind):
         assert not math.isnan(s.sphere_radius)
     finally:
         pb.disconnect(physicsClientId=cid)
+
+
+@pytest.mark.parametrize('over', [
+    {'surface.shape': 'plane', 'surface.tilt_x': 0.1, 'surface.tilt_y': -0.03,
+     'surface.center_x': 1.0, 'surface.center_y': -0.5, 'surface.grid_spacing': 0.05},
+    {'surface.center_x': 3.0, 'surface.center_y': -2.0, 'surface.grid_spacing': 0.02},
+    {'surface.center_x': 3.0, 'surface.center_y': -2.0, 'surface.kind': 'sphere'},
+    {'surface.shape': 'plane', 'surface.tilt_x': 0.1, 'surface.tilt_y': -0.03,
+     'surface.center_x': 1.0, 'surface.center_y': -0.5, 'surface.kind': 'box'},
+], ids=['plane', 'paraboloid_off_centre_grid', 'paraboloid_off_centre_sphere', 'plane_box'])
+def test_a_surface_away_from_the_origin_is_where_its_height_says(over):
+    """
+    Rays hit the body at height(x, y): a tilted plane and an off-centre paraboloid.
+
+    The points are not symmetric in x and y, so a grid laid out with its axes
+    swapped (Bullet takes the heights row by row, x along a row) fails here.
+    """
+    over = {'surface.kind': 'heightfield', 'surface.grid_half_extent': 3.0, **over}
+    s = paper_surface(**over)
+    cx, cy = s.center
+    cid = pb.connect(pb.DIRECT)
+    try:
+        body = s.create_body(pb, cid)
+        for dx, dy in ((0.0, 0.0), (1.5, 0.0), (0.0, 2.0), (-1.5, -1.2), (2.0, 1.0)):
+            x, y = cx + dx, cy + dy
+            hit = pb.rayTest([x, y, 10.0], [x, y, -10.0], physicsClientId=cid)[0]
+            assert hit[0] == body
+            # A grid is exact at its nodes and linear between them (a plane: exact); Bullet
+            # keeps a primitive's pose in single precision (1e-5 m at 3 m from the origin).
+            tol = s.alpha * s.params.grid_spacing ** 2 if s.kind == 'heightfield' else 1e-5
+            assert hit[3][2] == pytest.approx(s.sim_height(x, y), abs=max(tol, 2e-6))
+            if s.kind == 'heightfield':    # a sphere is exact on its fit band only
+                assert hit[3][2] == pytest.approx(s.height(x, y), abs=2e-4)
+        g = s.gradient(np.array([cx + 1.0, cy + 2.0, 0.0]))
+        if s.shape == 'plane':
+            assert tuple(g) == (0.1, -0.03, 1.0) and s.true_w == (0.1, -0.03)
+        else:
+            np.testing.assert_allclose(g, (2 * s.alpha, 4 * s.alpha, 1.0))
+            assert s.true_w == (s.alpha, s.alpha)
+    finally:
+        pb.disconnect(physicsClientId=cid)
+
+
+def test_a_plane_cannot_be_a_sphere():
+    """kind: sphere fits a paraboloid only: a plane asks for a heightfield, by name."""
+    with pytest.raises(ValueError, match='^surface.kind: a plane is simulated as a box'):
+        paper_surface(**{'surface.shape': 'plane', 'surface.kind': 'sphere'})
