@@ -206,7 +206,11 @@ class BagRecorder:
         # The subscriptions are on a node of their own that no executor spins:
         # take_pending() takes their messages in one go, several per call, at
         # a fraction of the cost of one executor callback per message.
-        self._takes = Node(node.get_name() + '_bag', context=node.context)
+        # (no global arguments: a launch file's __node:= remap names every node of
+        # the process, and two nodes of one name would share one /rosout publisher)
+        self._takes = Node(node.get_name() + '_bag', context=node.context,
+                           use_global_arguments=False, enable_rosout=False,
+                           start_parameter_services=False)
         self._conns = {}
         self.topics = None if topics is None else set(topics)
         self.subscribed = {}              # (topic, type) -> subscription
