@@ -36,6 +36,7 @@ from .metrics import write_json
 from .plots import make_figures
 from .runner import run
 from .sweep import run_sweep
+from .task_check import scenario_reasons
 
 
 def build_parser():
@@ -106,6 +107,9 @@ def main(argv=None):
     except InputError as exc:
         return usage_error('mobman-experiment', exc)
     scenario, config = inputs.scenario, inputs.config
+    infeasible = scenario_reasons(scenario)
+    for why in infeasible:                   # run it anyway: what the law does is worth seeing
+        print(f'mobman-experiment: warning: the task looks infeasible: {why}', file=sys.stderr)
     result = run(scenario, config, duration=args.duration, record_every=args.record_every,
                  progress=not args.no_progress, faults=inputs.faults)
     os.makedirs(args.out, exist_ok=True)
@@ -113,6 +117,7 @@ def main(argv=None):
     m['scenario'] = os.path.abspath(args.scenario)
     m['controller'] = os.path.abspath(args.controller)
     m['overrides'] = list(args.overrides)
+    m['infeasible'] = infeasible
     write_json(m, os.path.join(args.out, 'metrics.json'))
     result.recorder.save_csv(os.path.join(args.out, 'timeseries.csv'))
     if not args.no_figures:

@@ -80,6 +80,7 @@ from .metrics import write_json
 from .plots import make_figures
 from .runner import run
 from .sweep import SAFE_TILT_RAD
+from .task_check import scenario_reasons
 
 TOP_KEYS = frozenset({'duration', 'touch_at_start', 'dimensions'})
 DIMENSION_KEYS = frozenset({'range', 'choices', 'nominal', 'maps_to', 'mode', 'of',
@@ -154,17 +155,19 @@ class Envelope:
         return tuple(d for d in self.dimensions if d.enabled)
 
 
-def feasible(case):
+def feasible(scenario):
     """
-    Return (True, '') for every case: a PLACEHOLDER for the feasibility check.
+    Return (True, '') if the case's task can be done at all, else (False, the reasons).
 
-    The check that is still to be written will say whether a case can be met
-    at all by any law (for example the steady theta3 on the circle within the
-    stroke, or the force within what the efforts can push) and why not; a case
-    it refuses is counted as ``infeasible`` and left out of the pass rate.
+    The check is mobman_control.feasibility on the case's scenario (its
+    robot, path, force and true surface; mobman_experiment.task_check): the
+    steady stroke within its travel, the force within the prismatic joint's
+    limit, the path's accelerations within the wheels' traction and below
+    tipping. A case it refuses is ``infeasible`` and left out of the pass
+    rate; it is still run, so that what the law does with it is on record.
     """
-    del case
-    return True, ''
+    why = scenario_reasons(scenario)
+    return not why, '; '.join(why)
 
 
 # ---------------------------------------------------------------- the file
@@ -635,11 +638,11 @@ def run_one(job):
     """
     case, over, scenario_raw, values, duration, series = job
     result = dict(case, overrides=over)
-    ok, why = feasible(case)
+    try:
+        ok, why = feasible(scenario_from_dict(scenario_raw, over['scenario']))
+    except Exception:   # noqa: B902 -- the run below reports what is wrong with the case
+        ok, why = True, ''
     result['feasible_reason'] = why
-    if not ok:
-        result['class'], result['reasons'], result['metrics'] = 'infeasible', [], {}
-        return result
     try:
         if isinstance(values, str):
             m = {'error': values}

@@ -25,9 +25,11 @@ from dataclasses import dataclass
 import math
 import sys
 
+from mobman_control.law_setup import law_setup
 from mobman_control.params import ConfigError
 from mobman_control.params import load_config
 from mobman_control.params import SPECS
+from mobman_control.reference import check_reachable
 from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import ScenarioError
 from mobman_sim.sensor_faults import FaultError
@@ -114,6 +116,11 @@ def load_inputs(scenario_path, controller_path, sets=(), faults=None):
         raise InputError(str(exc)) from None
     except OSError as exc:
         raise InputError(f'{exc.filename or exc}: {exc.strerror or exc}') from None
+    try:      # the controller's task, from the scenario's desired section: before any run
+        _, reference, _ = law_setup(scenario)
+        check_reachable(reference.path, config.speed_max, config.lateral_accel_max)
+    except ValueError as exc:
+        raise InputError(f'{scenario_path}: {exc}') from None
     return RunInputs(scenario, config, fault_set)
 
 

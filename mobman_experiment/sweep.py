@@ -149,6 +149,10 @@ def case_job(case, duration, scenario_raw, scenario_path, controller_path):
     """
     name = case['name']
     inputs = _case_inputs(case, name, scenario_path, controller_path)
+    if case.get('scenario') is not None:          # the case's own scenario file
+        with open(package_file('config', 'scenarios', str(case['scenario'])),
+                  encoding='utf-8') as f:
+            scenario_raw = yaml.safe_load(f)
     _, s_over = split_overrides(_sets(case, name))
     extras = {'set': list(_sets(case, name)), 'faults': case.get('faults') or {}}
     return (name, scenario_raw, s_over, inputs.config.as_dict(), case.get('faults'),

@@ -24,6 +24,8 @@ from mobman_experiment.envelope import case_inputs, case_overrides, classify, co
 from mobman_experiment.envelope import EnvelopeError, feasible, latin_hypercube
 from mobman_experiment.envelope import lhs_cases, load_envelope, run_envelope
 from mobman_experiment.inputs import InputError
+from mobman_sim.scenario import load_scenario
+from mobman_sim.share import package_file
 from mobman_sim.world import World
 import numpy as np
 import pytest
@@ -136,9 +138,20 @@ def test_classify_hand_made_metrics(change, cls, reasons):
     assert classify(_metrics(**change)) == (cls, reasons)
 
 
-def test_feasibility_is_a_placeholder_that_refuses_nothing():
-    assert feasible({'values': {}}) == (True, '')
-    assert classify(_metrics(), (False, 'stroke')) == ('infeasible', [])
+@pytest.mark.parametrize('name', ['paper', 'circle_offset', 'tilted_plane', 'figure_eight',
+                                  'line_stop', 'waypoints'])
+def test_every_shipped_scenario_is_feasible(name):
+    """The six tasks that meet their targets pass the check: it refuses nothing they do."""
+    assert feasible(load_scenario(package_file('config', 'scenarios', name + '.yaml'))) == \
+        (True, '')
+
+
+def test_a_circle_the_stroke_cannot_follow_is_infeasible_and_classified_so():
+    """R = 2.5 m on the paper's surface: the tip would need theta3 = 0.31 m of a 0.3 m stroke."""
+    ok, why = feasible(load_scenario(package_file('config', 'scenarios', 'paper.yaml'),
+                                     {'desired.radius': 2.5}))
+    assert not ok and why.startswith('stroke: the tip meets the surface with theta3 from 0.312')
+    assert classify(_metrics(), (ok, why)) == ('infeasible', [])
 
 
 def _write(tmp_path, doc):

@@ -17,7 +17,7 @@
 import json
 import os
 
-from mobman_experiment.sweep import load_sweep, run_sweep, SweepError
+from mobman_experiment.sweep import case_job, load_sweep, run_sweep, SweepError
 from mobman_sim.sensor_faults import FaultError, FaultInjector, faults_from_dict
 from mobman_sim.sensors import SensorReadings
 import pytest
@@ -80,7 +80,8 @@ def test_sweep_files_are_checked(tmp_path):
                        ('cases: [{name: a}, {name: a}]', 'twice'),
                        ('cases: [{name: a, colour: red}]', 'colour'),
                        ('cases: [{name: a}]\nextra: 1', 'extra'),
-                       ('cases: [{name: a, faults: {state_loss: 2.0}}]', 'state_loss')):
+                       ('cases: [{name: a, faults: {state_loss: 2.0}}]', 'state_loss'),
+                       ('cases: [{name: a, scenario: nope.yaml}]', 'scenario file nope.yaml')):
         path = tmp_path / 'bad.yaml'
         path.write_text(text)
         with pytest.raises((SweepError, FaultError), match=what):
@@ -88,6 +89,17 @@ def test_sweep_files_are_checked(tmp_path):
     for name in ('ablation.yaml', 'faults.yaml'):
         duration, cases = load_sweep(os.path.join(ROOT, 'config', 'sweeps', name))
         assert duration == 20.0 and len(cases) > 10
+
+
+def test_a_case_runs_on_its_own_scenario_file():
+    """scenario: FILE (config/scenarios/) gives the case that file's mapping, not the sweep's."""
+    paper = os.path.join(ROOT, 'config', 'scenarios', 'paper.yaml')
+    controller = os.path.join(ROOT, 'config', 'controller.yaml')
+    case = {'name': 'eight', 'scenario': 'figure_eight.yaml'}
+    job = case_job(case, 0.2, {'not': 'used'}, paper, controller)
+    assert job[1]['desired']['path'] == 'lemniscate'
+    assert case_job({'name': 'paper'}, 0.2, {'the': 'sweep'}, paper, controller)[1] == \
+        {'the': 'sweep'}
 
 
 def test_a_tiny_sweep_writes_its_table(tmp_path):

@@ -21,6 +21,7 @@ from mobman_control.chained import base_reference, lyapunov_v1
 from mobman_control.law import ForceMotionLaw, Reference
 from mobman_control.measurement import Measurement
 from mobman_control.params import ConfigError, make_config, paper_values
+from mobman_control.surface_models import Paraboloid, Plane
 import numpy as np
 import pytest
 
@@ -110,6 +111,25 @@ def test_surface_estimate_from_force_direction_converges_on_a_static_contact():
     assert abs(law.w_hat[0] - alpha) < 1e-3 * alpha
     # chi_y = d = 0.5 here: W2 is observable too and converges.
     assert abs(law.w_hat[1] - alpha) < 1e-3 * alpha
+
+
+@pytest.mark.parametrize('model, truth', [
+    (Plane(), (0.03, -0.02)),
+    (Paraboloid(1.0, -0.5), (0.05, 0.05)),
+])
+def test_the_estimator_identifies_each_surface_model_from_the_force_direction(model, truth):
+    """A plane's two slopes, and an off-centre paraboloid's curvatures, from F along n."""
+    cfg = make_config()
+    law = ForceMotionLaw(cfg, G, Reference(surface=model), 1e-3)
+    for k, x in enumerate((2.0, 2.6, 1.4)):             # three tip positions in turn
+        q = np.array([x, 0.3 * k, 0.4 * k, 0.5 * math.pi, 0.5 * math.pi, 0.2])
+        chi = kin.tip_position(q, G)
+        sx, sy = model.basis(chi[0], chi[1])
+        n = np.array([truth[0] * sx, truth[1] * sy, 1.0])
+        force = 10.0 * n / np.linalg.norm(n)
+        for j in range(int(10.0 / cfg.surface_gain / 1e-3)):
+            law.step(Measurement((k * 10_000 + j) * 1e-3, q, np.zeros(6), force))
+        assert law.w_hat == pytest.approx(truth, rel=1e-3, abs=1e-6)
 
 
 def test_contact_loss_mode_starts_after_its_delay_and_holds_the_force_filter():

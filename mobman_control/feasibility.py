@@ -1,0 +1,111 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Can the robot do the task at all? A check from the robot's and the task's numbers alone.
+
+No law and no run: it asks whether the task's steady state exists for this
+robot, whatever the controller. Each check returns a reason when it does not:
+
+* ``stroke``: along the path, with the arm at its desired theta1, theta2,
+  the tip meets the surface with theta3 inside [margin, stroke - margin];
+* ``force``: lambda_d, plus the weight the stroke carries, within the
+  prismatic joint's effort limit;
+* ``traction``: the path's largest horizontal acceleration times the
+  robot's mass within what the wheels' friction holds, the wheels unloaded
+  by lambda_d (the surface pushes the tip up);
+* ``tipping``: the path's lateral acceleration below g times the half axle
+  over the height of the centre of mass (the base tips over a wheel).
+
+The surface enters as a height function z(x, y) (the true one, where a
+harness knows it; a nominal one otherwise). The harness that knows the
+plant fills a :class:`Plant`; the paths and kinematics are the law's.
+"""
+
+from dataclasses import dataclass
+import math
+
+from .kinematics import tip_position
+
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class Plant:
+    """What the check needs of the robot beyond the law's Geometry."""
+
+    stroke: float            # theta3 travel [0, stroke] (m)
+    mass: float              # the whole robot (kg)
+    friction: float          # wheel-ground friction coefficient (the product PyBullet uses)
+    joint3_limit: float      # the prismatic joint's effort limit (N)
+    stroke_mass: float       # what the prismatic joint carries: link 3 and the tool (kg)
+    com_height: float        # height of the robot's centre of mass (m)
+    margin: float = 0.01     # kept from each end of the stroke (m)
+
+
+def _times(path, samples):
+    """Return the sample times: the path's duration (or a period), at least 20 s."""
+    span = path.duration if math.isfinite(path.duration) else path.span()
+    end = max(span, 20.0)
+    return [end * i / (samples - 1) for i in range(samples)]
+
+
+def stroke_needed(path, geometry, theta1, theta2, height, samples=400):
+    """
+    Return (min, max) of the theta3 that puts the tip on the surface along the path.
+
+    The tip's height falls by 1 per unit of theta3 times sin(theta2), its
+    horizontal place moves by cos(theta2): a few fixed-point steps solve
+    z_tip(theta3) = height(x_tip, y_tip) at each sample.
+    """
+    s2 = math.sin(theta2)
+    if abs(s2) < 1e-3:
+        return -math.inf, math.inf              # a horizontal stroke never reaches down
+    lo, hi = math.inf, -math.inf
+    for t in _times(path, samples):
+        x, y, th = path.pose(t)
+        th3 = 0.0
+        for _ in range(6):
+            tip = tip_position((x, y, th, theta1, theta2, th3), geometry)
+            th3 += (tip[2] - float(height(tip[0], tip[1]))) / s2
+        lo, hi = min(lo, th3), max(hi, th3)
+    return lo, hi
+
+
+def reasons(path, geometry, theta1, theta2, force, height, plant, samples=400):
+    """Return the list of reasons the task cannot be done (empty: feasible)."""
+    out = []
+    lo, hi = stroke_needed(path, geometry, theta1, theta2, height, samples)
+    if lo < plant.margin or hi > plant.stroke - plant.margin:
+        out.append(f'stroke: the tip meets the surface with theta3 from {lo:.3f} to '
+                   f'{hi:.3f} m along the path; the arm has [0, {plant.stroke:g}] m '
+                   f'(less {plant.margin:g} m at each end)')
+    pushed = force + plant.stroke_mass * GRAVITY
+    if pushed > plant.joint3_limit:
+        out.append(f'force: lambda_d = {force:g} N and the weight on the stroke need '
+                   f'{pushed:.3g} N of the prismatic joint; its limit is '
+                   f'{plant.joint3_limit:g} N')
+    b = path.bounds()
+    accel = math.hypot(b.lateral_accel, b.accel)
+    grip = plant.friction * (plant.mass * GRAVITY - force)
+    if plant.mass * accel > grip:
+        out.append(f'traction: the path needs {plant.mass * accel:.3g} N of horizontal force '
+                   f'({accel:.3g} m/s^2 on {plant.mass:.3g} kg); the wheels hold '
+                   f'{max(grip, 0.0):.3g} N (friction {plant.friction:g}, unloaded by '
+                   f'lambda_d)')
+    tip_over = GRAVITY * geometry.l / plant.com_height if plant.com_height > 0.0 else math.inf
+    if b.lateral_accel > tip_over:
+        out.append(f'tipping: the lateral acceleration of the path, '
+                   f'{b.lateral_accel:.3g} m/s^2, exceeds g l / h = {tip_over:.3g} m/s^2')
+    return out

@@ -1,0 +1,48 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The feasibility check of a scenario: mobman_control.feasibility with the plant's numbers.
+
+The harness knows the simulated robot and the true surface, so it can fill
+the check's Plant and height; the envelope counts a refused case as
+``infeasible``, and mobman-experiment warns before it runs one.
+"""
+
+from mobman_control.feasibility import Plant
+from mobman_control.feasibility import reasons
+from mobman_control.law_setup import law_setup
+from mobman_sim.surface import Surface
+
+
+def plant_of(scenario):
+    """Return the Plant of a scenario's robot: masses, friction, limits, stroke, COM height."""
+    r = scenario.robot
+    reach = 2.0 * r.l2 + 0.5 * r.stroke + r.tool_length
+    parts = ((r.platform_mass, r.wheel_radius),
+             (r.link1_mass, r.arm_base_height + r.l1),
+             (r.link2_mass, r.arm_base_height + 2.0 * r.l1),
+             (r.link3_mass + r.tool_mass, r.arm_base_height + 2.0 * r.l1 - 0.5 * reach))
+    mass = sum(m for m, _ in parts)
+    return Plant(stroke=r.stroke, mass=mass, friction=r.wheel_friction * r.ground_friction,
+                 joint3_limit=scenario.effort_limits.joint3,
+                 stroke_mass=r.link3_mass + r.tool_mass,
+                 com_height=sum(m * z for m, z in parts) / mass)
+
+
+def scenario_reasons(scenario):
+    """Return why the scenario's task cannot be done (an empty list: it can)."""
+    geometry, reference, _ = law_setup(scenario)
+    return reasons(reference.path, geometry, reference.theta1, reference.theta2,
+                   reference.force, Surface(scenario.surface).height, plant_of(scenario))

@@ -1,0 +1,83 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The feasibility check, each reason against numbers worked out by hand."""
+
+import math
+
+from mobman_control.feasibility import Plant
+from mobman_control.feasibility import reasons
+from mobman_control.feasibility import stroke_needed
+from mobman_control.kinematics import Geometry
+from mobman_control.paths import Circle
+from mobman_control.paths import Line
+import pytest
+
+G = Geometry(d=0.5, l=0.5, r=0.5, l1=0.5, l2=0.15, arm_base_height=0.55, tip_length=0.1,
+             tool_mass=0.05)
+PLANT = Plant(stroke=0.3, mass=7.0, friction=1.0, joint3_limit=50.0, stroke_mass=0.55,
+              com_height=0.7)
+HALF_PI = 0.5 * math.pi
+Z0 = 0.55 + 1.0 - 0.3 - 0.1      # the tip's height at theta3 = 0 with the stroke vertical
+
+
+def level(z):
+    """Return the height function of a level surface at z."""
+    return lambda x, y: z
+
+
+def test_the_stroke_a_level_surface_needs_is_its_depth_below_the_tip():
+    """theta2 = pi/2: the stroke is vertical, theta3 = z_tip(0) - z_surface."""
+    lo, hi = stroke_needed(Circle(0, 0, 2.0, 1.0), G, HALF_PI, HALF_PI, level(Z0 - 0.12))
+    assert lo == pytest.approx(0.12) and hi == pytest.approx(0.12)
+
+
+def test_a_dome_the_tip_climbs_needs_the_stroke_of_its_highest_and_lowest_points():
+    """A line past a paraboloid: theta3 follows z_tip(0) - (c - alpha rho^2) of the tip."""
+    alpha, c = 0.03, Z0 - 0.02
+    path = Line((1.0, -2.0), 0.0, 0.5, 4.0, 0.5)      # x = 1 (tip too), y from -1.5 to 2.5
+    lo, hi = stroke_needed(path, G, HALF_PI, HALF_PI,
+                           lambda x, y: c - alpha * (x * x + y * y))
+    assert lo == pytest.approx(0.02 + alpha * 1.0, abs=1e-3)           # over y = 0
+    assert hi == pytest.approx(0.02 + alpha * (1.0 + 2.5 ** 2), abs=1e-3)
+
+
+@pytest.mark.parametrize('depth, ok', [(0.005, False), (0.15, True), (0.295, False)])
+def test_the_stroke_keeps_its_margin_from_both_ends(depth, ok):
+    why = reasons(Circle(0, 0, 2.0, 1.0), G, HALF_PI, HALF_PI, 10.0, level(Z0 - depth), PLANT)
+    assert (why == []) == ok
+    if not ok:
+        assert why[0].startswith('stroke: ')
+
+
+def test_a_force_beyond_the_prismatic_joint_is_refused():
+    """lambda_d + 0.55 kg g > 50 N."""
+    why = reasons(Circle(0, 0, 2.0, 0.2), G, HALF_PI, HALF_PI, 45.0, level(Z0 - 0.15), PLANT)
+    assert len(why) == 1 and why[0].startswith('force: lambda_d = 45 N')
+
+
+def test_traction_counts_the_unloading_by_lambda_d():
+    """R w^2 = 2 m/s^2 on 7 kg: 14 N against mu (7 g - lambda_d)."""
+    circle = Circle(0, 0, 2.0, 1.0)
+    slippery = Plant(**{**PLANT.__dict__, 'friction': 0.25})
+    assert reasons(circle, G, HALF_PI, HALF_PI, 10.0, level(Z0 - 0.15), slippery) == []
+    why = reasons(circle, G, HALF_PI, HALF_PI, 20.0, level(Z0 - 0.15), slippery)
+    assert len(why) == 1 and why[0].startswith('traction: the path needs 14 N')   # 0.25 * 48.7
+
+
+def test_a_path_that_would_tip_the_base_is_refused():
+    """R w^2 = 8 m/s^2 > g l / h = 7 m/s^2 (friction high enough not to slip first)."""
+    grippy = Plant(**{**PLANT.__dict__, 'friction': 10.0})
+    why = reasons(Circle(0, 0, 2.0, 2.0), G, HALF_PI, HALF_PI, 10.0, level(Z0 - 0.15), grippy)
+    assert len(why) == 1 and why[0].startswith('tipping: ')
