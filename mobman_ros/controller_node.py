@@ -66,6 +66,7 @@ from std_srvs.srv import Trigger
 
 from .interface import stamp_seconds
 from .interface import STATE_FIELDS
+from .interface import state_key_values
 from .interface import state_layout
 from .parameters import declare_node_parameters
 from .parameters import LiveConfig
@@ -134,13 +135,17 @@ class ControllerNode(Node):
         self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, sensor_qos,
                                  raw=raw)
         self.create_subscription(PathMsg, '~/reference', self._on_reference, qos)
-        self._cmd_pub = self.create_publisher(Float64MultiArray, '~/effort_commands', qos)
+        # A history of 100 for a recorder that falls behind (the simulator reads one).
+        self._cmd_pub = self.create_publisher(
+            Float64MultiArray, '~/effort_commands',
+            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
         self._state_pub = self.create_publisher(Float64MultiArray, '~/state', 1000)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
 
         self._cmd_writer = self.wire.array_writer((('joints', 5, 5),))
         self._zeros = [0.0] * 5
         self._state_rows = []              # rows of ~/state not yet published, flat
+        self._last_row = None              # the last row published
         self._state_writer = self.wire.rows_writer(state_layout, len(STATE_FIELDS))
         self._js_names = None
         self._js_index = None
@@ -518,6 +523,7 @@ class ControllerNode(Node):
         if not rows:
             return
         self._state_rows = []
+        self._last_row = rows[-len(STATE_FIELDS):]      # for /diagnostics, by name
         self._state_pub.publish(self._state_writer.pack(rows))
 
     def _watchdog(self):
@@ -560,7 +566,11 @@ class ControllerNode(Node):
             KeyValue(key='config_variant', value=self._live.config.variant),
             KeyValue(key='parameter_changes_accepted', value=str(self._live.accepted)),
             KeyValue(key='parameter_changes_refused', value=str(self._live.refused)),
-            KeyValue(key='force_offset', value=self._offset_text())]
+            KeyValue(key='force_offset', value=self._offset_text()),
+            KeyValue(key='reference', value=self.law.reference.summary())]
+        if self._last_row is not None:        # the last ~/state row, field by field
+            status.values += [KeyValue(key=k, value=v)
+                              for k, v in state_key_values(self._last_row)]
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = TimeMsg(sec=now // 1_000_000_000, nanosec=now % 1_000_000_000)
         self._diag_pub.publish(msg)

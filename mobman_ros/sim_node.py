@@ -176,7 +176,10 @@ class SimNode(Node):
 
         # One wire format for every message (serialised CDR or message objects).
         self.wire = Wire(values['wire_format'])
-        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+        # Reliable with a history of 100: the controller reads best effort with a queue
+        # of one (the loop is unchanged), and a reliable reader starved for a moment (a
+        # bag recorder on a busy machine) can still take every step.
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', qos)
         self._js_pub = self.create_publisher(JointState, '~/joint_states', qos)
         self._odom_pub = self.create_publisher(Odometry, '~/odom', qos)

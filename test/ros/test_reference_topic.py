@@ -25,6 +25,7 @@ margin.
 
 import math
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from mobman_control.paths import Delayed
 from mobman_ros.controller_node import ControllerNode
@@ -77,6 +78,10 @@ def run():
             *(Parameter(k, value=v) for k, v in LINE.items())])
         user = Node('user', context=context)
         pub = user.create_publisher(PathMsg, '/controller/reference', 1)
+        user.diagnostics = {}
+        user.create_subscription(
+            DiagnosticArray, '/diagnostics', lambda msg: user.diagnostics.update(
+                {st.name: {kv.key: kv.value for kv in st.values} for st in msg.status}), 10)
         with executor_with(context, sim, controller, user) as executor:
             assert spin_until(executor, lambda: sim.world.t >= 0.2 - 1e-9, 60.0)
             yield executor, sim, controller, user, pub
@@ -122,3 +127,9 @@ def test_the_controller_follows_a_published_path_and_takes_lambda_d_live(run):
     assert controller.law.reference.force == 12.0
     assert abs(controller.law.telemetry.force - 12.0) < 1.0
     assert controller.refused['law_fault'] == 0 and controller.refused['implausible'] == 0
+    # /diagnostics names the path and carries the last ~/state row field by field
+    assert spin_until(executor, lambda: any(
+        d.get('state.lambda_d') == '12' for d in user.diagnostics.values()), 60.0)
+    (diag,) = [d for d in user.diagnostics.values() if 'state.lambda_d' in d]
+    assert diag['reference'].startswith('delayed (') and 'unicycle loop' in diag['reference']
+    assert float(diag['state.y']) == pytest.approx(END[1], abs=0.05)
