@@ -160,12 +160,14 @@ controller:
     desired.force: 10.0
     # rate (N/s) at which lambda_d moves to a new desired.force; 0 steps at once
     desired.force_ramp: 5.0
-    # the surface the law assumes, of unknown parameters W: paraboloid (about surface.center_*) or plane (unknown tilt and height)
+    # the surface the law assumes, of unknown parameters W: paraboloid (about surface.center_*), plane (unknown tilt and height) or polynomial (surface.terms)
     surface.model: 'paraboloid'
-    # paraboloid: the centre of the surface, x (m, odom frame)
+    # paraboloid, polynomial: the centre of the surface, x (m, odom frame)
     surface.center_x: 0.0
-    # paraboloid: the centre of the surface, y (m, odom frame)
+    # paraboloid, polynomial: the centre of the surface, y (m, odom frame)
     surface.center_y: 0.0
+    # polynomial: its terms, out of x2 y2 xy x y in (x - center_x, y - center_y), each with an unknown coefficient
+    surface.terms: 'x2 y2'
     # the control period dt (s) the law assumes for its first step; later steps use the measured time between states (at most 10 dt)
     control_period: 0.001
     # joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: commands are published in this order, joint states are matched by these names

@@ -270,8 +270,8 @@ class ComputedTorqueLaw:
         mu, vt = st.mu.tolist(), st.vartheta.tolist()
         (c, s, zeta2, z3, u, e, e_arm, a11, s3, eta_dot, u_t, u_r, r,
          u_r_dot) = chained_errors(q, q_dot, t, ref, st.eta, mu, p)
-        (_, _, jz, _, n, j2, l_row, jcal, l_dot, _) = estimated_constraint(
-            q, c, s, zeta2, self.w[0], self.w[1], st.l_row_prev, st.jcal4_prev, h, g,
+        (_, jz, _, n, j2, l_row, jcal, l_dot, _) = estimated_constraint(
+            q, c, s, zeta2, (self.w[0], self.w[1]), st.l_row_prev, st.jcal4_prev, h, g,
             ref.surface)
         st.l_row_prev, st.jcal4_prev = l_row, jcal
         if p.tool_inertia:                                  # as the adaptive law reads F

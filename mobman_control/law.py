@@ -34,11 +34,13 @@ from . import kinematics as kin
 from .law_state import LawState
 from .law_terms import (chained_errors, clip, control_efforts, estimated_constraint,
                         force_terms, hybrid_signals, integrate_estimates, integrate_filters,
-                        low_pass, robust_term, saturate, surface_compensation, surface_rate_41,
+                        integrate_surface_general, low_pass, robust_term, s_phi_norm, saturate,
+                        surface_compensation, surface_rate_41, surface_rate_41_general,
                         surface_rate_from_force, tool_inertia)
 from .measurement import MeasurementError
 from .params import Config
 from .reference import Reference
+from .surface_models import rate_from_force_general
 
 
 @dataclass
@@ -165,7 +167,7 @@ class ForceMotionLaw:
     # -- state -----------------------------------------------------------------
     def reset(self):
         """Set every integrator and estimate to its initial value."""
-        self.state = LawState.initial(self._config)
+        self.state = LawState.initial(self._config, self._reference.surface)
         self.telemetry = Telemetry()
         # Telemetry arrays are views of one buffer, rewritten in place each step.
         self._tel_buf = buf = np.zeros(32)
@@ -253,11 +255,12 @@ class ForceMotionLaw:
             f = st.force_filtered = low_pass(st.force_filtered, f, p.force_filter_cutoff, h)
         mu, vt, c_hat = st.mu.tolist(), st.vartheta.tolist(), st.c_hat.tolist()
         w1, w2 = st.w_hat.tolist()
+        general = st.w_general is not None                  # a polynomial surface
         (c, s, zeta2, z3, u, e, e_arm, a11, s3, eta_dot, u_t, u_r, r,              # (28), (39)
          u_r_dot) = chained_errors(q, q_dot, t, ref, st.eta, mu, p)
-        (sx, sy, jz, grad_norm, n, j2, l_row, jcal, l_dot,                     # (16)-(20)
-         jcal_dot) = estimated_constraint(q, c, s, zeta2, w1, w2, st.l_row_prev,
-                                          st.jcal4_prev, h, g, ref.surface)
+        (s_phi, jz, grad_norm, n, j2, l_row, jcal, l_dot,                      # (16)-(20)
+         jcal_dot) = estimated_constraint(q, c, s, zeta2, st.w_general if general else (w1, w2),
+                                          st.l_row_prev, st.jcal4_prev, h, g, ref.surface)
         st.l_row_prev, st.jcal4_prev = l_row, jcal
         if p.tool_inertia:
             f = tool_inertia(f, jz, u, g.tool_mass)
@@ -270,11 +273,10 @@ class ForceMotionLaw:
         if not p.drop_measured_acceleration:
             st.q_dot_prev = q_dot
         omega_hat_dot, tau_h = surface_compensation(                              # (40), (42)
-            sx, sy, jz, n, e_f, sigma, sig_norm, e_lam, st.omega_hat, p)
-        w_hat_dot = (surface_rate_from_force(sx, sy, grad_norm, n, lam, e_f, in_contact,
-                                             p.surface_gain, p.surface_isotropic)
-                     if p.surface_from_force else
-                     surface_rate_41(sx, sy, jz, grad_norm, lam, sigma))       # or (41)
+            s_phi_norm(s_phi, not general), jz, n, e_f, sigma, sig_norm, e_lam, st.omega_hat,
+            p)
+        w_hat_dot = self._surface_rate(s_phi, jz, grad_norm, n, lam, e_f, in_contact, sigma,
+                                       general)
         tau_unsat, st.out_of_contact, approaching = control_efforts(                # (38)
             sigma, weight, a11, s3, j2, u, e_lam, st.force_integral, in_contact,
             st.out_of_contact, h, tau_h, zeta2, ref.force, g, p)
@@ -284,12 +286,31 @@ class ForceMotionLaw:
             h, st.eta, eta_dot, mu, u_t, vt, vt_dot, st.force_integral, e_lam, in_contact,
             approaching, arm_sat, tau_unsat[4], p)
         c_hat, w1, w2, omega_hat = integrate_estimates(
-            h, c_hat, c_hat_dot, leak, w1, w2, w_hat_dot, st.omega_hat, omega_hat_dot,
-            wheel_sat or arm_sat, self._w_bounds, p)
+            h, c_hat, c_hat_dot, leak, w1, w2, (0.0, 0.0) if general else w_hat_dot,
+            st.omega_hat, omega_hat_dot, wheel_sat or arm_sat, self._w_bounds, p)
+        if general:
+            w = st.w_general = integrate_surface_general(
+                h, st.w_general, w_hat_dot, self._w_bounds, p.adaptive_projection)
+            w1, w2 = w[0], w[-1] if len(w) == 1 else w[1]          # shown as W_hat (2)
         st.advance(eta, mu, vt, force_integral, c_hat, w1, w2, omega_hat)
         self._record(e, e_arm, w1, w2, c_hat, tau_unsat, u, v, sigma, eta, lam, e_lam,
                      omega_hat, sig_norm, in_contact, approaching, wheel_sat or arm_sat)
         return np.array(tau)
+
+    def _surface_rate(self, s_phi, jz, grad_norm, n, lam, e_f, in_contact, sigma, general):
+        """Return the rate of W_hat: from the force direction (the default) or by (41)."""
+        p = self._p
+        if not general:
+            sx, sy = s_phi
+            return (surface_rate_from_force(sx, sy, grad_norm, n, lam, e_f, in_contact,
+                                            p.surface_gain, p.surface_isotropic)
+                    if p.surface_from_force else
+                    surface_rate_41(sx, sy, jz, grad_norm, lam, sigma))     # or (41)
+        if not p.surface_from_force:
+            return surface_rate_41_general(s_phi, jz, grad_norm, lam, sigma)
+        if not in_contact:
+            return (0.0,) * len(s_phi[0])
+        return rate_from_force_general(s_phi, grad_norm, n, lam, e_f, p.surface_gain)
 
     def _record(self, e, e_arm, w1, w2, c_hat, tau_unsat, u, v, sigma, eta, lam, e_lam,
                 omega_hat, sig_norm, in_contact, approaching, saturated):

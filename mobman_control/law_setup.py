@@ -87,7 +87,9 @@ def controller_values(scenario):
     values = {f'robot.{k}': float(getattr(scenario.robot, k)) for k in ROBOT}
     values.update(desired_values(scenario.desired))
     surface = scenario.surface
-    values['surface.model'] = 'plane' if surface.shape == 'plane' else 'paraboloid'
+    values['surface.model'] = getattr(surface, 'model', '') or (
+        'plane' if surface.shape == 'plane' else 'paraboloid')
+    values['surface.terms'] = str(getattr(surface, 'terms', _TASK['surface.terms'].default))
     values.update({f'surface.{k}': float(getattr(surface, k)) for k in SURFACE})
     values['control_period'] = float(scenario.dt)
     return values
@@ -139,8 +141,11 @@ def law_from_values(values):
     geometry = Geometry(d=r['arm_offset'], l=r['half_axle'], r=r['wheel_radius'],
                         l1=r['l1'], l2=r['l2'], arm_base_height=r['arm_base_height'],
                         tip_length=r['tool_length'], tool_mass=r['tool_mass'])
-    surface = surface_model(values['surface.model'], values['surface.center_x'],
-                            values['surface.center_y'])
+    try:
+        surface = surface_model(values['surface.model'], values['surface.center_x'],
+                                values['surface.center_y'], values['surface.terms'])
+    except ValueError as exc:
+        raise TaskError(str(exc)) from None
     reference = Reference(path=path, theta1=values['desired.theta1'],
                           theta2=values['desired.theta2'], force=values['desired.force'],
                           surface=surface, tracker=tracker)

@@ -55,18 +55,28 @@ class LawState:
     jcal4_prev: Optional[float]        # the one nonzero entry of the previous Jcal (19)
     q_dot_prev: Optional[list]         # previous q_dot (6), for the paper variant's q_ddot
     arrays: np.ndarray                 # (16) mu, vartheta, c_hat, W_hat are views of it
+    w_general: Optional[tuple]         # all m entries of W_hat of a polynomial surface, or None
 
     @classmethod
-    def initial(cls, config):
-        """Return the state before the first step under config (c_hat, W_hat from it)."""
+    def initial(cls, config, surface=None):
+        """
+        Return the state before the first step under config (c_hat, W_hat from it).
+
+        With a surface model that is not diagonal (a polynomial), its m
+        entries of W_hat start at surface_initial in w_general, and w_hat
+        shows the first two.
+        """
         arrays = np.zeros(16)
         arrays[C_HAT] = config.c_hat_initial
         arrays[W_HAT] = config.surface_initial
+        general = None
+        if surface is not None and not surface.diagonal:
+            general = (float(config.surface_initial),) * surface.m
         return cls(
             eta=0.0, mu=arrays[MU], vartheta=arrays[VARTHETA], force_integral=0.0,
             out_of_contact=0.0, force_filtered=None, c_hat=arrays[C_HAT],
             w_hat=arrays[W_HAT], omega_hat=0.0, t_prev=None, l_row_prev=None,
-            jcal4_prev=None, q_dot_prev=None, arrays=arrays)
+            jcal4_prev=None, q_dot_prev=None, arrays=arrays, w_general=general)
 
     def __getstate__(self):
         """Return the fields for copy and pickle; the four views are rebuilt from arrays."""

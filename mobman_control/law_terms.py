@@ -37,6 +37,7 @@ from . import kinematics as kin
 from .chained import base_terms
 from .chained import pose_tracker_terms
 from .kinematics import wrap_angle
+from .surface_models import spectral_norm
 
 _TWO_PI = 2.0 * math.pi
 
@@ -174,22 +175,25 @@ def _pose_tracker_loop(x, y, th, zeta2, z3, u0, u1, t, path, pose_d, eta, p):
     return e, a11, a12, -p.k0 * eta, u1r, u2r, urd0, urd1
 
 
-def estimated_constraint(q, c, s, zeta2, w1, w2, l_prev, jcal_prev, h, g, surface):
+def estimated_constraint(q, c, s, zeta2, w, l_prev, jcal_prev, h, g, surface):
     """
     Return the estimated constraint: J_zeta, the normal, J2 (20), L (16), Jcal (19).
 
     The estimated surface is Phi = z + S(chi) W_hat + C (surface_models;
-    W_hat = (w1, w2)) with the diagonal S_Phi = diag(s_x, s_y) at the tip
-    (the paper's paraboloid: s = 2 chi); its unit normal is n = grad / |grad|,
-    grad = [w1 s_x, w2 s_y, 1], and J2 = n J_zeta (the paper's J2 + dJ2_hat). L = [I4; l]
+    W_hat = w, a tuple). A diagonal model (paraboloid, plane) has
+    S_Phi = diag(s_x, s_y) at the tip (the paper's paraboloid: s = 2 chi) and
+    grad = [w1 s_x, w2 s_y, 1]; a polynomial has the two rows (a, b) of a
+    full S_Phi and grad = [a . w, b . w, 1]. The unit normal is
+    n = grad / |grad| and J2 = n J_zeta (the paper's J2 + dJ2_hat). L = [I4; l]
     with l = -J2_1 / J2_a2 makes J2 L = 0: the columns of L span the
     motions along the estimated surface. Jcal = [0 0 0 0 jcal], jcal =
     -1 / J2_a2; |J2_a2| is floored at 1e-3 (Assumption 2.2). The rates of l
     and jcal are differences over h against the previous step's l_prev and
     jcal_prev, zero on the first step or when h is 0. c, s, zeta2: from
-    chained_errors; g: the Geometry; surface: the model. Return (s_x, s_y,
-    jz, grad_norm, n, j2, l, jcal, l_dot, jcal_dot) with jz = (row0, row1,
-    j23, j24) of J_zeta (row 2 is [0 0 0 j23 j24]).
+    chained_errors; g: the Geometry; surface: the model. Return (s_phi, jz,
+    grad_norm, n, j2, l, jcal, l_dot, jcal_dot) with s_phi = (s_x, s_y) or
+    the rows (a, b), and jz = (row0, row1, j23, j24) of J_zeta (row 2 is
+    [0 0 0 j23 j24]).
     """
     x, y, th, th1, th2, th3 = q
     ca, sa = math.cos(th + th1), math.sin(th + th1)
@@ -198,8 +202,13 @@ def estimated_constraint(q, c, s, zeta2, w1, w2, l_prev, jcal_prev, h, g, surfac
         x, y, c, s, zeta2, ca, sa, c2, s2, th3, g)
     jz00, jz01, jz02, jz03, jz04 = jz0
     jz10, jz11, jz12, jz13, jz14 = jz1
-    sx, sy = surface.basis(cx, cy)                                     # S_Phi (16)
-    gx, gy = w1 * sx, w2 * sy                                          # grad = [gx, gy, 1]
+    if surface.diagonal:
+        s_phi = sx, sy = surface.basis(cx, cy)                         # S_Phi (16)
+        gx, gy = w[0] * sx, w[1] * sy                                  # grad = [gx, gy, 1]
+    else:
+        s_phi = ra, rb = surface.rows(cx, cy)
+        gx = sum(a * wk for a, wk in zip(ra, w))
+        gy = sum(b * wk for b, wk in zip(rb, w))
     grad_norm = math.sqrt(gx * gx + gy * gy + 1.0)
     n0, n1, n2 = gx / grad_norm, gy / grad_norm, 1.0 / grad_norm       # rho_hat (S W + C v)
     j2_0 = n0 * jz00 + n1 * jz10                                       # J2 + dJ2 = n J_zeta
@@ -217,7 +226,7 @@ def estimated_constraint(q, c, s, zeta2, w1, w2, l_prev, jcal_prev, h, g, surfac
         l_dot = ((l0 - l_prev[0]) / h, (l1 - l_prev[1]) / h, (l2 - l_prev[2]) / h,
                  (l3 - l_prev[3]) / h)
         jcal_dot = (jcal - jcal_prev) / h
-    return (sx, sy, (jz0, jz1, jz23, jz24), grad_norm, (n0, n1, n2),
+    return (s_phi, (jz0, jz1, jz23, jz24), grad_norm, (n0, n1, n2),
             (j2_0, j2_1, j2_2, j2_3, j2_4), (l0, l1, l2, l3), jcal, l_dot, jcal_dot)
 
 
@@ -348,13 +357,13 @@ def robust_term(q_dot, q_dot_prev, h, u, z3, jcal, jcal_dot, u_r_dot, vartheta_d
     return weight, c_hat_dot, leak
 
 
-def surface_compensation(sx, sy, jz, n, e_f, sigma, sig_norm, e_lam, omega_hat, p):
+def surface_compensation(s_phi_norm, jz, n, e_f, sigma, sig_norm, e_lam, omega_hat, p):
     """
     Return the rate of omega_hat (42) and the surface-error compensation tau_h (40).
 
     omega_hat_dot = |sigma| |J_zeta| |S_Phi|^2 / 2 with the Frobenius norm of
-    J_zeta and |S_Phi| = max(|s_x|, |s_y|) (2 max(|chi_x|, |chi_y|) on the
-    paraboloid). tau_h is zero unless
+    J_zeta and |S_Phi| = s_phi_norm (s_phi_norm below; 2 max(|chi_x|,
+    |chi_y|) on the paraboloid). tau_h is zero unless
     use_tau_h; then tau_h_i = gain sat(sigma_i / sat_width) + (K_lambda + 1)
     dJ2_i e_lam (Remark 4.2), gain = |J_zeta| (|S_Phi|^2 omega_hat + 1
     + |e_f|^2) / 2, dJ2 the estimated normal's J2 less the nominal plane's
@@ -363,7 +372,6 @@ def surface_compensation(sx, sy, jz, n, e_f, sigma, sig_norm, e_lam, omega_hat, 
     jz0, jz1, jz23, jz24 = jz
     jz00, jz01, jz02, jz03, jz04 = jz0
     jz10, jz11, jz12, jz13, jz14 = jz1
-    s_phi_norm = abs(sx) if abs(sx) > abs(sy) else abs(sy)            # ||S_Phi||
     j_zeta_norm = math.sqrt(                                           # Frobenius bound
         jz00 * jz00 + jz01 * jz01 + jz02 * jz02 + jz03 * jz03 + jz04 * jz04
         + jz10 * jz10 + jz11 * jz11 + jz12 * jz12 + jz13 * jz13 + jz14 * jz14
@@ -382,6 +390,24 @@ def surface_compensation(sx, sy, jz, n, e_f, sigma, sig_norm, e_lam, omega_hat, 
     kl1 = p.k_lambda + 1.0
     return omega_hat_dot, [gain * clip(sg / w, -1.0, 1.0) + kl1 * dj * e_lam    # (40)
                            for sg, dj in zip(sigma, d_j2)]
+
+
+def s_phi_norm(s_phi, diagonal):
+    """Return ||S_Phi||: max(|s_x|, |s_y|) of a diagonal one, else its largest singular value."""
+    if diagonal:
+        sx, sy = s_phi
+        return abs(sx) if abs(sx) > abs(sy) else abs(sy)
+    return spectral_norm(s_phi)
+
+
+def surface_rate_41_general(rows, jz, grad_norm, lam, sigma):
+    """Return (41) for a full S_Phi: lambda_h / |grad| (a_k J0 sigma + b_k J1 sigma)."""
+    (jz00, jz01, jz02, jz03, jz04), (jz10, jz11, jz12, jz13, jz14) = jz[0], jz[1]
+    sg0, sg1, sg2, sg3, sg4 = sigma
+    k_w = lam / grad_norm
+    j0 = jz00 * sg0 + jz01 * sg1 + jz02 * sg2 + jz03 * sg3 + jz04 * sg4
+    j1 = jz10 * sg0 + jz11 * sg1 + jz12 * sg2 + jz13 * sg3 + jz14 * sg4
+    return tuple(k_w * (a * j0 + b * j1) for a, b in zip(*rows))
 
 
 def surface_rate_41(sx, sy, jz, grad_norm, lam, sigma):
@@ -566,3 +592,10 @@ def integrate_estimates(h, c_hat, c_hat_dot, leak, w1, w2, w_hat_dot, omega_hat,
         if omega_hat > p.omega_hat_max:
             omega_hat = p.omega_hat_max
     return (c0, c1, c2, c3, c4), w1, w2, omega_hat
+
+
+def integrate_surface_general(h, w, w_dot, bounds, project):
+    """Advance a polynomial surface's W_hat (m entries) by explicit Euler, projected to bounds."""
+    lo, hi = bounds
+    out = tuple(wk + h * dk for wk, dk in zip(w, w_dot))
+    return tuple(clip(wk, lo, hi) for wk in out) if project else out

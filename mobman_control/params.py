@@ -296,11 +296,15 @@ TASK_SCHEMA = (
           0.0, 1e4, live=True),
     _node('controller', 'surface.model', 'string', 'paraboloid',
           'the surface the law assumes, of unknown parameters W: paraboloid (about '
-          'surface.center_*) or plane (unknown tilt and height)', choices=SURFACE_MODELS),
+          'surface.center_*), plane (unknown tilt and height) or polynomial '
+          '(surface.terms)', choices=SURFACE_MODELS),
     _node('controller', 'surface.center_x', 'double', 0.0,
-          'paraboloid: the centre of the surface, x (m, odom frame)', -1e4, 1e4),
+          'paraboloid, polynomial: the centre of the surface, x (m, odom frame)', -1e4, 1e4),
     _node('controller', 'surface.center_y', 'double', 0.0,
-          'paraboloid: the centre of the surface, y (m, odom frame)', -1e4, 1e4),
+          'paraboloid, polynomial: the centre of the surface, y (m, odom frame)', -1e4, 1e4),
+    _node('controller', 'surface.terms', 'string', 'x2 y2',
+          'polynomial: its terms, out of x2 y2 xy x y in (x - center_x, y - center_y), each '
+          'with an unknown coefficient'),
     _node('controller', 'control_period', 'double', 0.001,
           'the control period dt (s) the law assumes for its first step; later steps '
           'use the measured time between states (at most 10 dt)', 1e-5, 0.1),

@@ -138,6 +138,11 @@ class SurfaceParams:
                          default=0.0)
     tilt_y: float = _num(-1.0, 1.0, doc='plane: fall of the height per m along y',
                          default=0.0)
+    model: str = _choice('', 'paraboloid', 'plane', 'polynomial',
+                         doc="the model the controller assumes (surface.model); '' is the "
+                             'shape itself', default='')
+    terms: str = field(default='x2 y2', metadata={
+        'doc': 'polynomial: the terms the controller assumes (surface.terms)'})
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from mobman_control.chained import base_reference, lyapunov_v1
 from mobman_control.law import ForceMotionLaw, Reference
 from mobman_control.measurement import Measurement
 from mobman_control.params import ConfigError, make_config, paper_values
-from mobman_control.surface_models import Paraboloid, Plane
+from mobman_control.surface_models import Paraboloid, Plane, Polynomial
 import numpy as np
 import pytest
 
@@ -116,20 +116,37 @@ def test_surface_estimate_from_force_direction_converges_on_a_static_contact():
 @pytest.mark.parametrize('model, truth', [
     (Plane(), (0.03, -0.02)),
     (Paraboloid(1.0, -0.5), (0.05, 0.05)),
-])
+    (Polynomial('x2 y2 xy', 0.5, 0.2), (0.04, 0.06, 0.02)),
+    (Polynomial('x y', 0.0, 0.0), (0.03, -0.02)),
+], ids=['plane', 'paraboloid', 'polynomial_x2_y2_xy', 'polynomial_plane'])
 def test_the_estimator_identifies_each_surface_model_from_the_force_direction(model, truth):
-    """A plane's two slopes, and an off-centre paraboloid's curvatures, from F along n."""
+    """
+    Each model's W from F along its normal, the tip visiting three places in turn.
+
+    One normal gives two equations; a model of three unknowns needs the tip
+    to move (persistent excitation), so the tip cycles through the three
+    places every 50 ms, for ten time constants of the estimator (sixty for
+    three unknowns: each visit moves only the two the normal sees).
+    """
     cfg = make_config()
     law = ForceMotionLaw(cfg, G, Reference(surface=model), 1e-3)
-    for k, x in enumerate((2.0, 2.6, 1.4)):             # three tip positions in turn
+    places = []
+    for k, x in enumerate((2.0, 2.6, 1.4)):
         q = np.array([x, 0.3 * k, 0.4 * k, 0.5 * math.pi, 0.5 * math.pi, 0.2])
         chi = kin.tip_position(q, G)
-        sx, sy = model.basis(chi[0], chi[1])
-        n = np.array([truth[0] * sx, truth[1] * sy, 1.0])
-        force = 10.0 * n / np.linalg.norm(n)
-        for j in range(int(10.0 / cfg.surface_gain / 1e-3)):
-            law.step(Measurement((k * 10_000 + j) * 1e-3, q, np.zeros(6), force))
-        assert law.w_hat == pytest.approx(truth, rel=1e-3, abs=1e-6)
+        if model.diagonal:
+            sx, sy = model.basis(chi[0], chi[1])
+            n = np.array([truth[0] * sx, truth[1] * sy, 1.0])
+        else:
+            ra, rb = model.rows(chi[0], chi[1])
+            n = np.array([np.dot(ra, truth), np.dot(rb, truth), 1.0])
+        places.append((q, 10.0 * n / np.linalg.norm(n)))
+    constants = 60.0 if model.m > 2 else 10.0       # three unknowns converge slower
+    for j in range(int(constants / cfg.surface_gain / 1e-3)):
+        q, force = places[(j // 50) % 3]
+        law.step(Measurement(j * 1e-3, q, np.zeros(6), force))
+    estimate = law.state.w_general if law.state.w_general is not None else law.w_hat
+    assert tuple(estimate) == pytest.approx(truth, rel=1e-3, abs=1e-6)
 
 
 def test_contact_loss_mode_starts_after_its_delay_and_holds_the_force_filter():

@@ -33,6 +33,8 @@ from mobman_control.law_state import LawState
 from mobman_control.measurement import Measurement
 from mobman_control.params import make_config, paper_values
 from mobman_control.surface_models import Paraboloid
+from mobman_control.surface_models import Polynomial
+from mobman_control.surface_models import rate_from_force_general
 import numpy as np
 import pytest
 
@@ -142,8 +144,8 @@ def test_estimated_constraint_normal_j2_and_l_perpendicular():
         c, s = math.cos(q[2]), math.sin(q[2])
         zeta2 = q[0] * c + q[1] * s
         l_prev, jcal_prev, h = tuple(rng.normal(size=4)), rng.normal(), 1e-3
-        (cx, cy, jz, grad_norm, n, j2, l_row, jcal, l_dot,
-         jcal_dot) = terms.estimated_constraint(tuple(q), c, s, zeta2, w1, w2, l_prev,
+        ((cx, cy), jz, grad_norm, n, j2, l_row, jcal, l_dot,
+         jcal_dot) = terms.estimated_constraint(tuple(q), c, s, zeta2, (w1, w2), l_prev,
                                                 jcal_prev, h, G, PARABOLOID)
         _close((cx, cy), 2.0 * kin.tip_position(q, G)[:2])                # s = 2 chi
         j_zeta = _j_zeta(jz)
@@ -163,18 +165,18 @@ def test_constraint_rates_are_zero_on_the_first_step_and_at_h_zero():
     q = (2.0, 0.1, 0.05, 1.5, 1.5, 0.1)
     c, s = math.cos(q[2]), math.sin(q[2])
     for l_prev, jcal_prev, h in ((None, None, 1e-3), ((1.0, 2.0, 3.0, 4.0), 5.0, 0.0)):
-        out = terms.estimated_constraint(q, c, s, q[0] * c + q[1] * s, 0.05, 0.05, l_prev,
+        out = terms.estimated_constraint(q, c, s, q[0] * c + q[1] * s, (0.05, 0.05), l_prev,
                                          jcal_prev, h, G, PARABOLOID)
-        assert out[8] == (0.0, 0.0, 0.0, 0.0) and out[9] == 0.0
+        assert out[7] == (0.0, 0.0, 0.0, 0.0) and out[8] == 0.0
 
 
 def test_j2_a2_is_floored_when_the_stroke_is_horizontal():
     """theta2 = 0 on a flat estimate: J2_a2 = 0, floored to -1e-3 (Assumption 2.2)."""
     q = (1.0, 0.5, 0.3, 1.5, 0.0, 0.1)
     c, s = math.cos(q[2]), math.sin(q[2])
-    out = terms.estimated_constraint(q, c, s, q[0] * c + q[1] * s, 0.0, 0.0, None, None,
+    out = terms.estimated_constraint(q, c, s, q[0] * c + q[1] * s, (0.0, 0.0), None, None,
                                      1e-3, G, PARABOLOID)
-    j2, l_row, jcal = out[5], out[6], out[7]
+    j2, l_row, jcal = out[4], out[5], out[6]
     assert j2[4] == 0.0 and jcal == 1000.0
     _close(l_row, np.array(j2[:4]) / 1e-3)
 
@@ -268,7 +270,7 @@ def _contact_geometry(rng):
     q, _, _ = _random_state(rng)
     c, s = math.cos(q[2]), math.sin(q[2])
     w1, w2 = rng.uniform(0.001, 0.5, 2)
-    return terms.estimated_constraint(tuple(q), c, s, q[0] * c + q[1] * s, w1, w2, None,
+    return terms.estimated_constraint(tuple(q), c, s, q[0] * c + q[1] * s, (w1, w2), None,
                                       None, 1e-3, G, PARABOLOID), (w1, w2)
 
 
@@ -277,12 +279,13 @@ def test_omega_hat_rate_and_tau_h():
     for use_tau_h in (False, True):
         p = DEFAULT.replace(use_tau_h=use_tau_h)
         for _ in range(100):
-            (cx, cy, jz, _, n, _, _, _, _, _), _ = _contact_geometry(rng)
+            ((cx, cy), jz, _, n, _, _, _, _, _), _ = _contact_geometry(rng)
             sigma, e_f = rng.normal(scale=0.1, size=5), rng.normal(size=3)
             e_lam, omega_hat = rng.normal(), rng.uniform(0.0, 1.0)
             sig_norm = np.linalg.norm(sigma)
             omega_hat_dot, tau_h = terms.surface_compensation(
-                cx, cy, jz, tuple(n), tuple(e_f), tuple(sigma), sig_norm, e_lam, omega_hat, p)
+                terms.s_phi_norm((cx, cy), True), jz, tuple(n), tuple(e_f), tuple(sigma),
+                sig_norm, e_lam, omega_hat, p)
             j_zeta = _j_zeta(jz)
             jz_norm, s_phi = np.linalg.norm(j_zeta), max(abs(cx), abs(cy))
             _close(omega_hat_dot, 0.5 * sig_norm * jz_norm * s_phi ** 2)  # (42)
@@ -301,8 +304,8 @@ def test_tool_inertia_adds_m_w_cross_v_tip():
     for _ in range(50):
         q, q_dot, u = _random_state(rng)
         c, s = math.cos(q[2]), math.sin(q[2])
-        jz = terms.estimated_constraint(tuple(q), c, s, q[0] * c + q[1] * s, 0.05, 0.05, None,
-                                        None, 1e-3, G, PARABOLOID)[2]
+        jz = terms.estimated_constraint(tuple(q), c, s, q[0] * c + q[1] * s, (0.05, 0.05), None,
+                                        None, 1e-3, G, PARABOLOID)[1]
         f = rng.normal(size=3)
         v_tip = kin.tip_jacobian_u(q, G) @ u
         expected = f + 0.3 * np.cross([0.0, 0.0, u[0]], v_tip)
@@ -313,7 +316,7 @@ def test_tool_inertia_adds_m_w_cross_v_tip():
 def test_surface_rate_41():
     rng = np.random.default_rng(9)
     for _ in range(100):
-        (cx, cy, jz, grad_norm, _, _, _, _, _, _), _ = _contact_geometry(rng)
+        ((cx, cy), jz, grad_norm, _, _, _, _, _, _), _ = _contact_geometry(rng)
         sigma, lam = rng.normal(size=5), rng.uniform(0.0, 20.0)
         s_phi = np.array([[cx, 0.0], [0.0, cy], [0.0, 0.0]])
         _close(terms.surface_rate_41(cx, cy, jz, grad_norm, lam, tuple(sigma)),
@@ -331,7 +334,7 @@ def test_surface_rate_from_force_is_damped_gauss_newton(isotropic):
     rng = np.random.default_rng(10)
     gain, d = 10.0, 1e-7
     for _ in range(100):
-        (cx, cy, _, grad_norm, n, _, _, _, _, _), w = _contact_geometry(rng)
+        ((cx, cy), _, grad_norm, n, _, _, _, _, _), w = _contact_geometry(rng)
         lam = rng.uniform(2.0, 20.0)
         force = _normal(np.array(w) * rng.uniform(0.5, 1.5, 2), cx, cy) * lam
         e_f = np.array(n) * lam - force
@@ -526,9 +529,10 @@ def test_reset_restores_the_initial_state():
     law = ForceMotionLaw(cfg, G, REF, 1e-3)
     meas = _measurements(100)
     fresh = [law.step(m).tobytes() for m in meas]
-    # every state has moved (the force integral is off in the paper variant)
+    # every state has moved (the force integral is off in the paper variant; the
+    # polynomial surface's W_hat is None on the paper's paraboloid)
     assert set(_states_equal(law.state, LawState.initial(cfg))) == {
-        f.name for f in dataclasses.fields(LawState)} - {'force_integral'}
+        f.name for f in dataclasses.fields(LawState)} - {'force_integral', 'w_general'}
     law.reset()
     assert _states_equal(law.state, LawState.initial(cfg)) == []
     assert _states_equal(law.state, ForceMotionLaw(cfg, G, REF, 1e-3).state) == []
@@ -573,3 +577,36 @@ def test_a_copied_state_keeps_its_arrays_as_views():
     for m in meas[20:]:
         assert law.step(m).tobytes() == other.step(m).tobytes()
     assert _states_equal(law.state, other.state) == []
+
+
+def test_a_polynomial_surface_is_its_terms_gradient_and_its_general_estimator():
+    """S_Phi rows of x2 y2 xy; the m x m Gauss-Newton rate against a numeric Jacobian."""
+    model = Polynomial('x2 y2 xy', 1.0, -0.5)
+    rng = np.random.default_rng(12)
+    for _ in range(30):
+        q, _, _ = _random_state(rng)
+        c, s = math.cos(q[2]), math.sin(q[2])
+        w = tuple(rng.uniform(-0.1, 0.1, 3))
+        (ra, rb), jz, grad_norm, n, *_ = terms.estimated_constraint(
+            tuple(q), c, s, q[0] * c + q[1] * s, w, None, None, 1e-3, G, model)
+        dx, dy = np.array(kin.tip_position(q, G)[:2]) - (1.0, -0.5)
+        _close((ra, rb), ((2 * dx, 0.0, dy), (0.0, 2 * dy, dx)))
+        grad = np.array([np.dot(ra, w), np.dot(rb, w), 1.0])
+        _close(n, grad / np.linalg.norm(grad))
+        lam = rng.uniform(2.0, 20.0)
+        truth = np.array(w) + rng.normal(scale=0.02, size=3)
+
+        def normal(wv, ra=ra, rb=rb):
+            g = np.array([np.dot(ra, wv), np.dot(rb, wv), 1.0])
+            return g / np.linalg.norm(g)
+        e_f = np.array(n) * lam - normal(truth) * lam
+        d = 1e-7
+        jac = np.column_stack([(normal(np.array(w) + d * k) - normal(np.array(w) - d * k))
+                               * lam / (2 * d) for k in np.eye(3)])
+        jtj = jac.T @ jac
+        jtj += (0.01 * np.trace(jtj) / 3 + 1e-12) * np.eye(3)
+        expected = -10.0 * np.linalg.solve(jtj, jac.T @ e_f)
+        rate = rate_from_force_general((ra, rb), grad_norm, n, lam, tuple(e_f), 10.0)
+        _close(rate, expected, 1e-5 * (1.0 + np.abs(expected).max()))
+        assert terms.s_phi_norm((ra, rb), False) == pytest.approx(
+            np.linalg.norm(np.array([ra, rb]), 2))
