@@ -188,6 +188,8 @@ controller:
     wire_format: 'auto'
     # after this long (wall s) without its peer the node says which topics it waits on and what remapping is probably missing (then once a minute); 0 never
     peer_hint_after: 5.0
+    # rate (Hz, node clock) of ~/markers: the desired path and the estimated surface about the tip; 0 publishes none
+    marker_rate: 1.0
     # ~/tare is refused when the reading is farther than this (N) from the tool's weight: the tool may be in contact
     tare_max_offset: 1.0
     # ~/tare is refused while any base or joint rate exceeds this (m/s, rad/s)

@@ -342,6 +342,9 @@ NODE_SCHEMA = (
           '[fields]); n > 1 sends n cycles at once (layout [cycles, fields]), n times fewer '
           'messages, none left out', 1, 1000),
     *_runtime_entries('controller'),
+    _node('controller', 'marker_rate', 'double', 1.0,
+          'rate (Hz, node clock) of ~/markers: the desired path and the estimated surface '
+          'about the tip; 0 publishes none', 0.0, 100.0),
     _node('controller', 'tare_max_offset', 'double', 1.0,
           "~/tare is refused when the reading is farther than this (N) from the tool's "
           'weight: the tool may be in contact', 0.0, 1e3, live=True),

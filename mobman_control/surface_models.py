@@ -162,6 +162,44 @@ class Polynomial:
         return f'Polynomial({" ".join(self.terms)!r}, center={self.center})'
 
 
+def _terms_of(model):
+    """Return the model's terms and centre: a diagonal model as the polynomial it is."""
+    if isinstance(model, Polynomial):
+        return model._rows, model.center
+    if isinstance(model, Plane):
+        return (TERMS['x'], TERMS['y']), (0.0, 0.0)
+    return (TERMS['x2'], TERMS['y2']), model.center
+
+
+def _values(t, dx, dy):
+    """Return the value of a term (known by its gradient functions) at (dx, dy)."""
+    fx, fy = t
+    if fx is TERMS['x2'][0]:
+        return dx * dx
+    if fy is TERMS['y2'][1]:
+        return dy * dy
+    if fx is TERMS['xy'][0]:
+        return dx * dy
+    return dx if fx is TERMS['x'][0] else dy
+
+
+def estimated_height(model, w, through):
+    """
+    Return z(x, y) of the estimated surface through the point ``through`` (x, y, z).
+
+    The law never estimates the height C; a drawing of its estimate takes the
+    surface through a point it touched (the tip's last contact).
+    """
+    rows, (x0, y0) = _terms_of(model)
+    tx, ty, tz = through
+
+    def phi_part(x, y):
+        return sum(wk * _values(t, x - x0, y - y0) for wk, t in zip(w, rows))
+
+    base = tz + phi_part(tx, ty)
+    return lambda x, y: base - phi_part(x, y)
+
+
 def spectral_norm(rows):
     """Return the largest singular value of the 2 x m matrix with the two rows."""
     a, b = rows

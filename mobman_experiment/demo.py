@@ -40,6 +40,8 @@ import time
 
 from mobman_control.law_setup import controller_values
 from mobman_control.law_setup import law_setup
+from mobman_control.params import load_config
+from mobman_sim.robot_description import generate_urdf
 from mobman_sim.scenario import load_scenario
 from mobman_sim.share import package_file
 
@@ -214,16 +216,31 @@ def fill_recorder(rows, reference, dt, contact_threshold):
     return rec
 
 
-def write_controller_task(scenario_path, path):
+def write_controller_task(scenario_path, path, controller_path=None):
     """
-    Write the controller's robot.*, desired.* and control_period of a scenario; return path.
+    Write the controller's robot.*, desired.*, surface.* and control_period of a scenario.
 
     One robot description for both sides: the simulator builds its world
     from the scenario, the controller node takes these numbers as its
-    parameters (the floats round-trip exactly through YAML).
+    parameters (the floats round-trip exactly through YAML). A
+    computed-torque controller without a model of its own (model_urdf '')
+    is given the true plant as mobman-experiment gives it: the scenario's
+    URDF, written beside the task file, and the true alpha (on a plane the
+    node has no parameter for the two slopes: it uses surface_initial for
+    both). Return path.
     """
     import yaml
-    values = controller_values(load_scenario(scenario_path))
+    scenario = load_scenario(scenario_path)
+    values = controller_values(scenario)
+    if controller_path is not None:
+        config = load_config(controller_path)
+        if config.law == 'computed_torque' and not config.model_urdf:
+            urdf = os.path.join(os.path.dirname(path), 'model.urdf')
+            with open(urdf, 'w', encoding='utf-8') as f:
+                f.write(generate_urdf(scenario.robot))
+            values['model_urdf'] = urdf
+            if scenario.surface.shape == 'paraboloid':   # a plane's two slopes: no parameter
+                values['surface_initial'] = float(scenario.surface.alpha)
     with open(path, 'w', encoding='utf-8') as f:
         yaml.safe_dump({'controller': {'ros__parameters': values}}, f)
     return path
@@ -355,7 +372,8 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
         if log_dir:
             for name in ('controller', 'sim'):
                 logs[name] = open(os.path.join(log_dir, f'{name}.log'), 'w')
-        task = write_controller_task(scenario_path, os.path.join(task_dir.name, 'task.yaml'))
+        task = write_controller_task(scenario_path, os.path.join(task_dir.name, 'task.yaml'),
+                                     controller_yaml)
         try:
             run = run_lockstep(scenario_path, controller_yaml, subscribe,
                                done, task_params=task,

@@ -90,12 +90,14 @@ def build_law(scenario, config, geometry, reference, dt):
 
     A baseline that is given the true plant gets it from the scenario: the
     URDF the world is built from (unless model_urdf names a model of its own,
-    to study a wrong one) and the surface's alpha.
+    to study a wrong one) and the surface's W: alpha, or a plane's two slopes.
     """
     if config.law == 'computed_torque':
         urdf = None if config.model_urdf else generate_urdf(scenario.robot)
+        surf = scenario.surface
         return make_law(config, geometry, reference, dt, urdf=urdf,
-                        surface=scenario.surface.alpha)
+                        surface=(surf.tilt_x, surf.tilt_y) if surf.shape == 'plane'
+                        else surf.alpha)
     return make_law(config, geometry, reference, dt)
 
 

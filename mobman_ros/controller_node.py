@@ -44,6 +44,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import WrenchStamped
 from mobman_control.controllers import make_law
+from mobman_control.kinematics import tip_position
 from mobman_control.law_setup import law_from_values
 from mobman_control.law_setup import path_from_poses
 from mobman_control.law_setup import ramp
@@ -53,6 +54,7 @@ from mobman_control.measurement import sensor_reading_at_rest
 from mobman_control.params import ConfigError
 from mobman_control.reference import check_reachable
 from mobman_control.reference import choose_tracker
+from mobman_control.surface_models import estimated_height
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rclpy.clock import Clock
@@ -63,11 +65,14 @@ from rclpy.qos import ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
 
 from .interface import stamp_seconds
 from .interface import STATE_FIELDS
 from .interface import state_key_values
 from .interface import state_layout
+from .markers import desired_path_marker
+from .markers import estimated_surface_marker
 from .parameters import declare_node_parameters
 from .parameters import LiveConfig
 from .runtime import run_node
@@ -151,6 +156,12 @@ class ControllerNode(Node):
         self._js_index = None
         self.force_offset = None           # sensor offset removed by ~/tare (3, N), or None
         self._last_reading = None          # (q, raw sensor force) of the last cycle run
+        self._marker_pub = None
+        if values['marker_rate'] > 0.0:
+            self._marker_pub = self.create_publisher(
+                MarkerArray, '~/markers',
+                QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+            self.create_timer(1.0 / values['marker_rate'], self._publish_markers)
         self.create_service(Trigger, '~/tare', self._on_tare)
         self.create_service(Trigger, '~/clear_tare', self._on_clear_tare)
         self.tare_max_offset = values['tare_max_offset']
@@ -226,6 +237,28 @@ class ControllerNode(Node):
         self.get_logger().info(
             f'reference accepted: {len(msg.poses)} poses, {path.duration - path.t0:.2f} s '
             f'from t = {path.t0:.3f} s, on the {tracker} loop')
+
+    def _publish_markers(self):
+        """Publish the desired path and the estimated surface about the tip (docs/visuals.md)."""
+        if self._last_reading is None or self._marker_pub.get_subscription_count() == 0:
+            return
+        law, frame = self.law, self._task_frame
+        ref, t = law.reference, self._law_ns * 1e-9
+        path = ref.path
+        span = min(path.duration if math.isfinite(path.duration) else path.span(), 120.0)
+        rows = [path.pose(t + span * i / 199)[:2] for i in range(200)]
+        tip = tip_position(self._last_reading[0], self.geometry)
+        w = law.state.w_general if law.state.w_general is not None else tuple(law.w_hat)
+        height = estimated_height(ref.surface, w, tip)
+        centre = getattr(ref.surface, 'center', None)
+        if ref.surface.kind == 'plane' or centre is None:
+            centre, inner, outer = (tip[0], tip[1]), 0.0, 0.5
+        else:
+            rho = math.hypot(tip[0] - centre[0], tip[1] - centre[1])
+            inner, outer = max(0.0, rho - 0.4), rho + 0.4
+        self._marker_pub.publish(MarkerArray(markers=[
+            desired_path_marker(rows, frame, t),
+            estimated_surface_marker(height, frame, inner, outer, t, centre=centre)]))
 
     def _reference_of(self, msg):
         """Return (path, tracker) of a ~/reference message; ValueError names the cause."""

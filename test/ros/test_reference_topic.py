@@ -41,6 +41,7 @@ from ros_fixtures import ros_context
 from ros_fixtures import set_parameters
 from ros_fixtures import spin_until
 from ros_fixtures import WAIT_FOR_EVERY_COMMAND
+from visualization_msgs.msg import MarkerArray
 
 pytestmark = pytest.mark.ros
 
@@ -78,6 +79,8 @@ def run():
             *(Parameter(k, value=v) for k, v in LINE.items())])
         user = Node('user', context=context)
         pub = user.create_publisher(PathMsg, '/controller/reference', 1)
+        user.markers = []
+        user.create_subscription(MarkerArray, '/controller/markers', user.markers.append, 10)
         user.diagnostics = {}
         user.create_subscription(
             DiagnosticArray, '/diagnostics', lambda msg: user.diagnostics.update(
@@ -133,3 +136,11 @@ def test_the_controller_follows_a_published_path_and_takes_lambda_d_live(run):
     (diag,) = [d for d in user.diagnostics.values() if 'state.lambda_d' in d]
     assert diag['reference'].startswith('delayed (') and 'unicycle loop' in diag['reference']
     assert float(diag['state.y']) == pytest.approx(END[1], abs=0.05)
+    # ~/markers: the path being followed and the surface the law estimates, about the tip
+    assert spin_until(executor, lambda: len(user.markers) >= 2, 60.0)
+    by_ns = {m.ns: m for m in user.markers[-1].markers}
+    assert set(by_ns) == {'desired_path', 'estimated_surface'}
+    last = by_ns['desired_path'].points[-1]
+    assert math.hypot(last.x - END[0], last.y - END[1]) < 1e-6
+    assert len(by_ns['estimated_surface'].points) > 0
+    assert len(by_ns['estimated_surface'].points) % 3 == 0          # a triangle list
