@@ -72,7 +72,7 @@ controller:
     eta_max: 2.0
     # bound of the forward speed reference (m/s)
     speed_max: 2.5
-    # bound of the reference lateral acceleration |v u1| (m/s^2)
+    # bound of the size of the reference lateral acceleration v u1 (m/s^2)
     lateral_accel_max: 3.0
     # clip efforts to effort_limits (wheels together, keeping their ratio) with anti-windup on every integrator
     saturate_efforts: true

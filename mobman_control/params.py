@@ -163,7 +163,7 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
     Spec('speed_max', 'double', 2.5, 1e-6, 1e3, 'bound of the forward speed reference (m/s)',
          paper=None),
     Spec('lateral_accel_max', 'double', 3.0, 1e-6, 1e3,
-         'bound of the reference lateral acceleration |v u1| (m/s^2)'),
+         'bound of the size of the reference lateral acceleration v u1 (m/s^2)'),
     # The fixes over the printed law, each on its own switch.
     Spec('saturate_efforts', 'bool', True, description='clip efforts to effort_limits '
          '(wheels together, keeping their ratio) with anti-windup on every integrator',
