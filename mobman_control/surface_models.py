@@ -41,14 +41,14 @@ import numpy as np
 
 MODELS = ('paraboloid', 'plane', 'polynomial')
 
-#: The terms a polynomial surface may have, in (dx, dy) = (x - x0, y - y0), with the
-#: rows of their gradient: term -> (d/dx, d/dy) as functions of (dx, dy).
+#: The terms a polynomial surface may have, in (dx, dy) = (x - x0, y - y0): term ->
+#: (its value, d/dx, d/dy), each a function of (dx, dy).
 TERMS = {
-    'x2': (lambda dx, dy: 2.0 * dx, lambda dx, dy: 0.0),
-    'y2': (lambda dx, dy: 0.0, lambda dx, dy: 2.0 * dy),
-    'xy': (lambda dx, dy: dy, lambda dx, dy: dx),
-    'x': (lambda dx, dy: 1.0, lambda dx, dy: 0.0),
-    'y': (lambda dx, dy: 0.0, lambda dx, dy: 1.0),
+    'x2': (lambda dx, dy: dx * dx, lambda dx, dy: 2.0 * dx, lambda dx, dy: 0.0),
+    'y2': (lambda dx, dy: dy * dy, lambda dx, dy: 0.0, lambda dx, dy: 2.0 * dy),
+    'xy': (lambda dx, dy: dx * dy, lambda dx, dy: dy, lambda dx, dy: dx),
+    'x': (lambda dx, dy: dx, lambda dx, dy: 1.0, lambda dx, dy: 0.0),
+    'y': (lambda dx, dy: dy, lambda dx, dy: 0.0, lambda dx, dy: 1.0),
 }
 
 
@@ -58,6 +58,7 @@ class Paraboloid:
     kind = 'paraboloid'
     diagonal = True
     m = 2
+    terms = ('x2', 'y2')        # the same surface as a polynomial (estimated_height)
 
     def __init__(self, center_x=0.0, center_y=0.0):
         """Keep the centre (m, odom frame)."""
@@ -90,6 +91,8 @@ class Plane:
     kind = 'plane'
     diagonal = True
     m = 2
+    terms = ('x', 'y')
+    center = (0.0, 0.0)
 
     def basis(self, cx, cy):
         """Return the diagonal of S_Phi: (1, 1) everywhere."""
@@ -136,7 +139,7 @@ class Polynomial:
         self.terms = tuple(names)
         self.m = len(names)
         self.center = (float(center_x), float(center_y))
-        self._rows = tuple(TERMS[t] for t in names)
+        self._rows = tuple(TERMS[t][1:] for t in names)
 
     def rows(self, cx, cy):
         """Return the two rows of S_Phi at the tip: (d grad_x / d W, d grad_y / d W)."""
@@ -162,27 +165,6 @@ class Polynomial:
         return f'Polynomial({" ".join(self.terms)!r}, center={self.center})'
 
 
-def _terms_of(model):
-    """Return the model's terms and centre: a diagonal model as the polynomial it is."""
-    if isinstance(model, Polynomial):
-        return model._rows, model.center
-    if isinstance(model, Plane):
-        return (TERMS['x'], TERMS['y']), (0.0, 0.0)
-    return (TERMS['x2'], TERMS['y2']), model.center
-
-
-def _values(t, dx, dy):
-    """Return the value of a term (known by its gradient functions) at (dx, dy)."""
-    fx, fy = t
-    if fx is TERMS['x2'][0]:
-        return dx * dx
-    if fy is TERMS['y2'][1]:
-        return dy * dy
-    if fx is TERMS['xy'][0]:
-        return dx * dy
-    return dx if fx is TERMS['x'][0] else dy
-
-
 def estimated_height(model, w, through):
     """
     Return z(x, y) of the estimated surface through the point ``through`` (x, y, z).
@@ -190,11 +172,12 @@ def estimated_height(model, w, through):
     The law never estimates the height C; a drawing of its estimate takes the
     surface through a point it touched (the tip's last contact).
     """
-    rows, (x0, y0) = _terms_of(model)
+    values = [TERMS[t][0] for t in model.terms]
+    x0, y0 = model.center
     tx, ty, tz = through
 
     def phi_part(x, y):
-        return sum(wk * _values(t, x - x0, y - y0) for wk, t in zip(w, rows))
+        return sum(wk * value(x - x0, y - y0) for wk, value in zip(w, values))
 
     base = tz + phi_part(tx, ty)
     return lambda x, y: base - phi_part(x, y)

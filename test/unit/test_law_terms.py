@@ -32,7 +32,9 @@ from mobman_control.law import ForceMotionLaw, Reference
 from mobman_control.law_state import LawState
 from mobman_control.measurement import Measurement
 from mobman_control.params import make_config, paper_values
+from mobman_control.surface_models import estimated_height
 from mobman_control.surface_models import Paraboloid
+from mobman_control.surface_models import Plane
 from mobman_control.surface_models import Polynomial
 from mobman_control.surface_models import rate_from_force_general
 import numpy as np
@@ -610,3 +612,19 @@ def test_a_polynomial_surface_is_its_terms_gradient_and_its_general_estimator():
         _close(rate, expected, 1e-5 * (1.0 + np.abs(expected).max()))
         assert terms.s_phi_norm((ra, rb), False) == pytest.approx(
             np.linalg.norm(np.array([ra, rb]), 2))
+
+
+@pytest.mark.parametrize('model, w, height', [
+    (Paraboloid(1.0, -0.5), (0.05, 0.03),
+     lambda x, y: -(0.05 * (x - 1.0) ** 2 + 0.03 * (y + 0.5) ** 2)),
+    (Plane(), (0.03, -0.02), lambda x, y: -(0.03 * x - 0.02 * y)),
+    (Polynomial('x2 y2 xy', 0.5, 0.0), (0.04, 0.06, 0.02),
+     lambda x, y: -(0.04 * (x - 0.5) ** 2 + 0.06 * y * y + 0.02 * (x - 0.5) * y)),
+], ids=['paraboloid', 'plane', 'polynomial'])
+def test_the_estimated_height_is_the_model_through_the_point_touched(model, w, height):
+    """The height is z_touched + S(touched) W - S(x, y) W: the model through the tip."""
+    through = (1.7, 0.4, 0.9)
+    z = estimated_height(model, w, through)
+    assert z(1.7, 0.4) == pytest.approx(0.9)
+    for x, y in ((0.0, 0.0), (2.5, -1.0), (-1.0, 3.0)):
+        assert z(x, y) == pytest.approx(0.9 + height(x, y) - height(1.7, 0.4))
