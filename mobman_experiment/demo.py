@@ -250,39 +250,6 @@ class Interrupted(Exception):
     """The run was asked to stop by SIGINT or SIGTERM."""
 
 
-class Interruption:
-    """
-    SIGINT and SIGTERM as a request to stop the run (the first one counts).
-
-    The run checks :meth:`requested` between two turns of its spin loop and
-    raises :class:`Interrupted` there, never inside a callback (a bag being
-    written stays whole); the clean-up then stops both nodes (SIGINT, their
-    own clean shutdown) and closes the bag, and a second Ctrl-C cannot cut it
-    short and leave the nodes running. Python's default SIGTERM would end
-    the demo at once and leave them orphaned.
-    """
-
-    SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-    def __init__(self):
-        """Install the handlers (restore() puts the previous ones back)."""
-        self.signum = None
-        self._previous = {s: signal.signal(s, self._on_signal) for s in self.SIGNALS}
-
-    def _on_signal(self, signum, frame):
-        if self.signum is None:
-            self.signum = signum
-
-    def requested(self):
-        """Return True once a signal has asked to stop."""
-        return self.signum is not None
-
-    def restore(self):
-        """Put the previous handlers back."""
-        for s, handler in self._previous.items():
-            signal.signal(s, handler)
-
-
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
                  progress=False, log_dir=None, sim_params=None, dt=None, recorder=None,
                  bag=None, exits=None, stop_requested=None):
@@ -507,7 +474,12 @@ def main(argv=None):
 
     streaming = StreamingRecorder(sink)
     exits = {}
-    interruption = Interruption()
+    # The first signal counts; the run raises Interrupted between two turns of its
+    # spin loop, never inside a callback (a bag being written stays whole), and the
+    # clean-up (both nodes stopped with SIGINT, the bag closed) cannot be cut short.
+    # Python's default SIGTERM would end the demo at once and orphan both nodes.
+    from mobman_ros.runtime import StopRequest
+    interruption = StopRequest(second_interrupts=False)
     try:
         _, info = run_over_ros(os.path.abspath(args.scenario),
                                os.path.abspath(args.controller), steps,

@@ -103,19 +103,27 @@ def run_node(node_class, args=None, name=None):
 
 
 class StopRequest:
-    """SIGINT and SIGTERM as a request to stop the spin loop; a second one interrupts."""
+    """
+    SIGINT and SIGTERM as a request to stop a loop, which checks :meth:`requested`.
+
+    With ``second_interrupts`` (a node's spin loop) a second signal raises
+    KeyboardInterrupt; without (mobman-demo, whose clean-up must not be cut
+    short) later signals are ignored: the first one counts.
+    """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
-    def __init__(self):
+    def __init__(self, second_interrupts=True):
         """Install the handlers (the previous ones come back with restore())."""
         self.signum = None
+        self._second_interrupts = second_interrupts
         self._previous = {s: signal.signal(s, self._on_signal) for s in self.SIGNALS}
 
     def _on_signal(self, signum, frame):
-        if self.signum is not None:
+        if self.signum is None:
+            self.signum = signum
+        elif self._second_interrupts:
             raise KeyboardInterrupt
-        self.signum = signum
 
     def requested(self):
         """Return True once a signal has asked to stop."""
