@@ -114,7 +114,6 @@ class ControllerNode(Node):
         self._arm_joints = self.joints[2:]
         self.sensor_frame = values['sensor_frame']
         self.odom_frames = (values['odom_frame'], values['base_frame'])
-        self._task_frame = values['odom_frame']
         self.state_timeout = values['state_timeout']
         self._publish_state = values['publish_state']
         self.state_batch = values['state_batch']
@@ -242,7 +241,7 @@ class ControllerNode(Node):
         """Publish the desired path and the estimated surface about the tip (docs/visuals.md)."""
         if self._last_reading is None or self._marker_pub.get_subscription_count() == 0:
             return
-        law, frame = self.law, self._task_frame
+        law, frame = self.law, self.odom_frames[0]
         ref, t = law.reference, self._law_ns * 1e-9
         path = ref.path
         span = min(path.duration if math.isfinite(path.duration) else path.span(), 120.0)
@@ -262,7 +261,7 @@ class ControllerNode(Node):
 
     def _reference_of(self, msg):
         """Return (path, tracker) of a ~/reference message; ValueError names the cause."""
-        frame = self._task_frame
+        frame = self.odom_frames[0]
         if msg.header.frame_id != frame:
             raise ValueError(f'reference.header.frame_id: {msg.header.frame_id!r}, the '
                              f'path must be given in {frame!r} (odom_frame)')

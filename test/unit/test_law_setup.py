@@ -79,7 +79,7 @@ def test_every_path_kind_is_built_from_its_keys_and_auto_picks_the_loop(kind, tr
     values = controller_values(load_scenario(paper_scenario_path()))
     values.update({'desired.path': kind, 'desired.a': 2.0, 'desired.b': 1.5})
     _, reference, _ = law_from_values(values)
-    assert type(reference.path).__name__.lower() == {'waypoints': 'waypoints'}.get(kind, kind)
+    assert type(reference.path).__name__.lower() == kind
     assert reference.tracker == tracker
 
 
