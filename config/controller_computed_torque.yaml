@@ -76,6 +76,14 @@ controller:
     speed_max: 2.5
     # bound of the size of the reference lateral acceleration v u1 (m/s^2)
     lateral_accel_max: 3.0
+    # start maneuver: top forward speed (m/s)
+    start_speed: 0.5
+    # start maneuver: largest forward acceleration (m/s^2)
+    start_accel: 1.0
+    # start maneuver: top yaw rate of its turns in place (rad/s)
+    start_yaw_rate: 1.0
+    # start maneuver: largest yaw acceleration (rad/s^2)
+    start_yaw_accel: 1.0
     # clip efforts to effort_limits (wheels together, keeping their ratio) with anti-windup on every integrator
     saturate_efforts: true
     # bound eta, the forward speed and the lateral acceleration of the reference
@@ -90,6 +98,10 @@ controller:
     drop_measured_acceleration: true
     # put the tool's centripetal inertia m (w x v_tip) back into the measured contact force
     tool_inertia: true
+    # plan the reference from the robot's first measured state onto the path's start (brake, turn, drive, turn; then the path from rest) instead of tracking the path from wherever the robot starts
+    start_maneuver: true
+    # desired.tracker auto: follow every path with the pose tracker (beyond the paper); false: auto takes the paper's chained loop (28) for paths that keep turning
+    auto_pose_tracker: true
     # add the surface-error compensation tau_h of (40)
     use_tau_h: false
     # out of contact for contact_loss_delay, push with lambda_d alone and brake the approach along the estimated normal to approach_speed

@@ -39,17 +39,19 @@ is S^T rnea(q, S u, S a + S_dot u). Pinocchio is imported only when this
 module's law is built.
 """
 
+from dataclasses import replace
 import math
 
 import numpy as np
 
-from .law import implausible, Telemetry
+from .law import implausible, start_of_step, Telemetry
 from .law_state import LawState
 from .law_terms import (chained_errors, clip, control_efforts, estimated_constraint,
-                        force_terms, hybrid_signals, integrate_filters, low_pass, saturate,
-                        tool_inertia)
+                        force_terms, hybrid_signals, integrate_filters, low_pass,
+                        pose_tracking, saturate, tool_inertia)
 from .measurement import MeasurementError
 from .params import ConfigError, JOINTS
+from .reference import task_path
 
 
 def _pinocchio():
@@ -218,6 +220,7 @@ class ComputedTorqueLaw:
         self.state.arrays[9:14] = 0.0                          # c_hat
         self.state.arrays[14:16] = self.w                      # W_hat: the true surface
         self.telemetry = Telemetry()
+        self.reference = replace(self.reference, path=task_path(self.reference.path))
 
     @property
     def eta(self):
@@ -263,6 +266,7 @@ class ComputedTorqueLaw:
         """Return the five efforts [tau_l, tau_r, tau_1, tau_2, tau_3] for meas."""
         p, g, ref, st = self.config, self.geometry, self.reference, self.state
         t, q, q_dot, f = _read(meas)
+        ref = self.reference = start_of_step(ref, st, p, q, q_dot, t)    # change 17
         h = self.dt if st.t_prev is None else clip(t - st.t_prev, 0.0, 10.0 * self.dt)
         st.t_prev = t
         if p.force_filter_cutoff > 0.0:
@@ -281,7 +285,7 @@ class ComputedTorqueLaw:
         v_dot = (u_r_dot[0], u_r_dot[1], u_r_dot[2] - vt_dot[0], u_r_dot[3] - vt_dot[1],
                  v_dot4)                                       # v = L u_r - vartheta (32)
         # zeta2 about the point chained_errors took it about (the pose tracker's: p_d(t))
-        origin = ref.path.pose(t)[:2] if ref.tracker == 'unicycle' else ref.path.origin
+        origin = ref.path.pose(t)[:2] if pose_tracking(ref, t, p) else ref.path.origin
         model = self.model.inverse_dynamics(q, u, v_dot, origin).tolist()
         tau_unsat, st.out_of_contact, approaching = control_efforts(
             sigma, 0.0, a11, s3, j2, u, e_lam, st.force_integral, in_contact,

@@ -24,7 +24,7 @@ previous step) and advances them by the measured control period in
 parameter is used anywhere.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from operator import attrgetter
 import struct
 
@@ -39,7 +39,10 @@ from .law_terms import (chained_errors, clip, control_efforts, estimated_constra
                         surface_rate_from_force, tool_inertia)
 from .measurement import MeasurementError
 from .params import Config
+from .reference import entered
 from .reference import Reference
+from .reference import start_limits
+from .reference import task_path
 from .surface_models import rate_from_force_general
 
 
@@ -111,6 +114,23 @@ def implausible(t, q, q_dot, force):
 _pack_telemetry = struct.Struct('32d').pack_into
 
 
+def start_of_step(ref, st, p, q, q_dot, t):
+    """
+    Return the reference of this step: entered from the robot's state at the first one.
+
+    At the first step (st.t_prev None) with p.start_maneuver, the path is
+    entered from the measured state (docs/theory.md, change 17). When the
+    pose tracker of the start hands over to ref.tracker, zeta is taken about
+    the path's origin from then on, and L of (16) with it: its rates restart
+    (st's previous L and Jcal are dropped).
+    """
+    if st.t_prev is None:
+        return entered(ref, q, q_dot, t, start_limits(p)) if p.start_maneuver else ref
+    if st.t_prev < ref.start_until <= t and not ref.pose_tracked(p.auto_pose_tracker):
+        st.l_row_prev = st.jcal4_prev = None
+    return ref
+
+
 def _state_field(name, doc):
     """Return a property that reads and writes the field name of the law's state."""
     return property(attrgetter('state.' + name),
@@ -168,6 +188,7 @@ class ForceMotionLaw:
     def reset(self):
         """Set every integrator and estimate to its initial value."""
         self.state = LawState.initial(self._config, self._reference.surface)
+        self._reference = replace(self._reference, path=task_path(self._reference.path))
         self.telemetry = Telemetry()
         # Telemetry arrays are views of one buffer, rewritten in place each step.
         self._tel_buf = buf = np.zeros(32)
@@ -249,6 +270,7 @@ class ForceMotionLaw:
         """Return the five efforts [tau_l, tau_r, tau_1, tau_2, tau_3] for meas."""
         p, g, ref, st = self._p, self.geometry, self.reference, self.state
         t, q, q_dot, f = _read(meas)
+        ref = self._reference = start_of_step(ref, st, p, q, q_dot, t)
         h = self.dt if st.t_prev is None else clip(t - st.t_prev, 0.0, 10.0 * self.dt)
         st.t_prev = t
         if p.force_filter_cutoff > 0.0:

@@ -148,7 +148,8 @@ def law_from_values(values):
         raise TaskError(str(exc)) from None
     reference = Reference(path=path, theta1=values['desired.theta1'],
                           theta2=values['desired.theta2'], force=values['desired.force'],
-                          surface=surface, tracker=tracker)
+                          surface=surface, tracker=tracker,
+                          auto_tracker=values['desired.tracker'] == 'auto')
     return geometry, reference, float(values['control_period'])
 
 

@@ -81,6 +81,11 @@ def bound_base_reference(zeta2, u1r, u2r, speed_max, lateral_accel_max):
     return u1r, v - zeta2 * u1r
 
 
+def pose_tracking(ref, t, p):
+    """Return True when the pose tracker is the base loop at t (else the chained loop (28))."""
+    return ref.pose_tracked(p.auto_pose_tracker) or t < ref.start_until
+
+
 def chained_errors(q, q_dot, t, ref, eta, mu, p):
     """
     Evaluate the chained form (6)-(8) and the errors and references of (28), (30), (39).
@@ -99,7 +104,7 @@ def chained_errors(q, q_dot, t, ref, eta, mu, p):
     x, y, th, th1, th2, _ = q
     dx, dy, dth, dth1, dth2, dth3 = q_dot
     path = ref.path
-    tracking = ref.tracker == 'unicycle'
+    tracking = pose_tracking(ref, t, p)
     pose_d = path.pose(t) if tracking else None
     ox, oy = pose_d[:2] if tracking else path.origin                   # see _pose_tracker_loop
     xo, yo = x - ox, y - oy                                            # about the origin

@@ -164,6 +164,16 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          paper=None),
     Spec('lateral_accel_max', 'double', 3.0, 1e-6, 1e3,
          'bound of the size of the reference lateral acceleration v u1 (m/s^2)'),
+    # The start maneuver (docs/theory.md, change 17): from the first measured state onto
+    # the path's start (mobman_control.start_maneuver).
+    Spec('start_speed', 'double', 0.5, 1e-6, 100.0,
+         'start maneuver: top forward speed (m/s)', live=False),
+    Spec('start_accel', 'double', 1.0, 1e-6, 100.0,
+         'start maneuver: largest forward acceleration (m/s^2)', live=False),
+    Spec('start_yaw_rate', 'double', 1.0, 1e-6, 100.0,
+         'start maneuver: top yaw rate of its turns in place (rad/s)', live=False),
+    Spec('start_yaw_accel', 'double', 1.0, 1e-6, 100.0,
+         'start maneuver: largest yaw acceleration (rad/s^2)', live=False),
     # The fixes over the printed law, each on its own switch.
     Spec('saturate_efforts', 'bool', True, description='clip efforts to effort_limits '
          '(wheels together, keeping their ratio) with anti-windup on every integrator',
@@ -186,6 +196,14 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
     Spec('tool_inertia', 'bool', True,
          description="put the tool's centripetal inertia m (w x v_tip) back into the "
          'measured contact force', paper=False),
+    Spec('start_maneuver', 'bool', True, live=False,
+         description="plan the reference from the robot's first measured state onto the "
+         "path's start (brake, turn, drive, turn; then the path from rest) instead of "
+         'tracking the path from wherever the robot starts', paper=False),
+    Spec('auto_pose_tracker', 'bool', True, live=False,
+         description='desired.tracker auto: follow every path with the pose tracker (beyond '
+         "the paper); false: auto takes the paper's chained loop (28) for paths that keep "
+         'turning', paper=False),
     Spec('use_tau_h', 'bool', False,
          description='add the surface-error compensation tau_h of (40)', paper=True),
     Spec('contact_loss_mode', 'bool', True,

@@ -30,10 +30,13 @@ the path:
 :func:`choose_tracker` resolves ``auto`` from the path's smallest |u_d1|.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 
 from .paths import Circle
+from .start_maneuver import plan_start
+from .start_maneuver import StartLimits
+from .start_maneuver import StartManeuver
 from .surface_models import Paraboloid
 
 TRACKERS = ('auto', 'chained', 'unicycle')
@@ -98,6 +101,11 @@ class Reference:
     force: float = 10.0       # lambda_d (N)
     surface: object = field(default_factory=Paraboloid)
     tracker: str = 'chained'
+    # desired.tracker was auto: the law's auto_pose_tracker may take the pose tracker.
+    auto_tracker: bool = False
+    # Until this time (s) the pose tracker follows the path whatever the tracker: the
+    # start maneuver and the path's ramp-in (set by entered()).
+    start_until: float = -math.inf
 
     @classmethod
     def circle(cls, radius=2.0, rate=1.0, **kwargs):
@@ -108,16 +116,48 @@ class Reference:
         """Return zeta_d and u_d = (u_d1, u_d2) of the chained form, about path.origin."""
         return self.path.chained(t)[:2]
 
-    def summary(self):
+    def pose_tracked(self, auto_pose_tracker):
+        """Return True when the pose tracker follows the path (after any start maneuver)."""
+        return self.tracker == 'unicycle' or (self.auto_tracker and auto_pose_tracker)
+
+    def summary(self, auto_pose_tracker=False):
         """Return one line naming the path, its base loop and the surface model."""
-        path = self.path
+        path = task_path(self.path)
         name = type(path).__name__.lower()
         where = ', '.join(f'{v:g}' if isinstance(v, float) else str(v) for v in path.key
                           if not isinstance(v, tuple))
-        return (f'{name} ({where}) on the {self.tracker} loop, surface model '
+        loop = 'unicycle' if self.pose_tracked(auto_pose_tracker) else self.tracker
+        start = ', entered by a start maneuver' if isinstance(self.path, StartManeuver) else ''
+        return (f'{name} ({where}) on the {loop} loop{start}, surface model '
                 f'{self.surface.kind}')
 
     def desired_q(self, t):
         """Return q_d = (x_d, y_d, theta_d, theta1_d, theta2_d) at t."""
         x, y, th = self.path.pose(t)
         return x, y, th, self.theta1, self.theta2
+
+
+def task_path(path):
+    """Return the path a reference was given: the task under a start maneuver."""
+    return path.task if isinstance(path, StartManeuver) else path
+
+
+def start_limits(config):
+    """Return the StartLimits of a Config (or any object with its start_* attributes)."""
+    return StartLimits(config.start_speed, config.start_accel, config.start_yaw_rate,
+                       config.start_yaw_accel)
+
+
+def entered(reference, q, q_dot, t, limits):
+    """
+    Return reference with its path entered from the robot's measured state at t.
+
+    q, q_dot: the law's (x, y, theta, ...) and their rates; the forward speed
+    is v0 = -x_dot sin(theta) + y_dot cos(theta), the yaw rate theta_dot
+    (mobman_control.start_maneuver.plan_start).
+    """
+    th = q[2]
+    v0 = -q_dot[0] * math.sin(th) + q_dot[1] * math.cos(th)
+    path = plan_start(task_path(reference.path), (q[0], q[1], th), v0, q_dot[2], t, limits)
+    until = path.t_settled if isinstance(path, StartManeuver) else -math.inf
+    return replace(reference, path=path, start_until=until)

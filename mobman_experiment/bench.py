@@ -195,7 +195,7 @@ def inprocess_shares(scenario, config, duration, truth=True):
                 gt = {'force': normal_force, 'in_contact': normal_force > 0.0,
                       'tilt': tilt, 'alpha': alpha_true}
             t4 = pc()
-            rec.record(meas.t, meas.q, desired_q(reference, meas.t), law.telemetry.force,
+            rec.record(meas.t, meas.q, desired_q(law.reference, meas.t), law.telemetry.force,
                        reference.force, law.alpha_hat, tau, law.c_hat, law.omega_hat,
                        law.eta, truth=gt)
             t5 = pc()

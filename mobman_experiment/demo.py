@@ -51,7 +51,6 @@ from .inputs import usage_error
 from .metrics import compute_metrics
 from .metrics import write_json
 from .recorder import Recorder
-from .runner import desired_q
 
 
 def write_sim_faults(path, faults_text):
@@ -195,13 +194,15 @@ def row_feeder(rec, reference):
     c_sl = slice(ix['c_hat_1'], ix['c_hat_5'] + 1)
     i_lam, i_lam_d, i_alpha = ix['lambda_h'], ix['lambda_d'], ix['alpha_hat']
     i_omega, i_eta = ix['omega_hat'], ix['eta']
+    pose_d = slice(ix['x_d'], ix['theta_d'] + 1)
+    arm_d = (reference.theta1, reference.theta2)
 
     def feed(s, gt):
         t = s[0]
         truth = None
         if gt is not None:
             truth = {'force': gt[1], 'in_contact': gt[2] > 0.5, 'tilt': gt[3], 'alpha': gt[4]}
-        rec.record(t, list(s[q_sl]), desired_q(reference, t), s[i_lam], s[i_lam_d],
+        rec.record(t, list(s[q_sl]), (*s[pose_d], *arm_d), s[i_lam], s[i_lam_d],
                    s[i_alpha], list(s[tau_sl]), list(s[c_sl]), s[i_omega], s[i_eta],
                    truth=truth)
     return feed

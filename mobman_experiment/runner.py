@@ -125,7 +125,7 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
     tau = np.zeros(5)
     tool_mass = float(geometry.tool_mass)
     force_d = reference.force
-    record, law_step, q_d = rec.record, law.step, reference.desired_q
+    record, law_step = rec.record, law.step
     wall0 = time.perf_counter()
     with World(scenario) as world:
         set_efforts = world.set_efforts
@@ -161,7 +161,7 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
                 gt_dict = {'force': normal_force, 'in_contact': normal_force > 0.0,
                            'tilt': tilt, 'alpha': alpha_true}
             t = meas.t
-            record(t, meas.q, q_d(t),
+            record(t, meas.q, law.reference.desired_q(t),   # as the law planned it
                    law.telemetry.force, force_d, law.alpha_hat, tau, law.c_hat,
                    law.omega_hat, law.eta, truth=gt_dict)
             step()

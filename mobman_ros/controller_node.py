@@ -190,7 +190,8 @@ class ControllerNode(Node):
         self.create_timer(0.5, self._check_wiring, clock=Clock(clock_type=ClockType.STEADY_TIME))
         ref = self.reference
         self.get_logger().info(
-            f'controller ready: {ref.summary()}, lambda_d {ref.force} N, dt {self.dt} s, '
+            f'controller ready: {ref.summary(config.auto_pose_tracker)}, lambda_d {ref.force} N, '
+            f'dt {self.dt} s, '
             f'config variant {self._live.config.variant}, wire format {self.wire.format}')
 
     # -- parameters ----------------------------------------------------------
@@ -232,10 +233,11 @@ class ControllerNode(Node):
             self.refused['reference'] += 1
             self.get_logger().warning(f'reference refused, the current path kept: {exc}')
             return
-        self.law.reference = replace(self.law.reference, path=path, tracker=tracker)
+        self.law.reference = ref = replace(self.law.reference, path=path, tracker=tracker)
+        loop = 'unicycle' if ref.pose_tracked(self.law.config.auto_pose_tracker) else tracker
         self.get_logger().info(
             f'reference accepted: {len(msg.poses)} poses, {path.duration - path.t0:.2f} s '
-            f'from t = {path.t0:.3f} s, on the {tracker} loop')
+            f'from t = {path.t0:.3f} s, on the {loop} loop')
 
     def _publish_markers(self):
         """Publish the desired path and the estimated surface about the tip (docs/visuals.md)."""
@@ -545,7 +547,7 @@ class ControllerNode(Node):
                  law.alpha_hat, *w_hat, *c_hat,
                  tel.omega_hat, tel.eta, tel.sigma_norm,
                  1.0 if tel.in_contact else 0.0, 1.0 if tel.saturated else 0.0,
-                 *tau)
+                 *tau, *law.reference.path.pose(meas.t))      # the pose tracked, as planned
         if len(rows) >= self.state_batch * len(STATE_FIELDS):
             self._flush_state()
 
@@ -599,7 +601,8 @@ class ControllerNode(Node):
             KeyValue(key='parameter_changes_accepted', value=str(self._live.accepted)),
             KeyValue(key='parameter_changes_refused', value=str(self._live.refused)),
             KeyValue(key='force_offset', value=self._offset_text()),
-            KeyValue(key='reference', value=self.law.reference.summary())]
+            KeyValue(key='reference',
+                     value=self.law.reference.summary(self.law.config.auto_pose_tracker))]
         if self._last_row is not None:        # the last ~/state row, field by field
             status.values += [KeyValue(key=k, value=v)
                               for k, v in state_key_values(self._last_row)]

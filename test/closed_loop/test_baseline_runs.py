@@ -18,9 +18,11 @@ The two baselines closed around the simulator for 6 s (docs/baselines.md).
 The robot starts on its task (on the circle at its speed, the tip on the
 surface), so the runs are short. The computed-torque law, given the true
 plant, holds every target; the PD law (the default law without its
-adaptation) does not: starting on the task, it drifts off it by tens of
-centimetres and its force error exceeds 1 N RMS, as docs/baselines.md
-reports. Both stay safe. The comparison of the three
+adaptation) does not: starting on the task, with its surface estimate frozen
+at the initial 0.005, its force error exceeds 1 N RMS and contact is lost
+for a while (its position error, 1.8 cm with the pose tracker, is within the
+target; with the chained loop of (28) it drifts by tens of centimetres), as
+docs/baselines.md reports. Both stay safe. The comparison of the three
 (mobman_experiment.baselines) runs for a fraction of a second.
 """
 
@@ -71,10 +73,10 @@ def test_computed_torque_holds_every_motion_and_force_target(computed_torque):
 
 
 def test_pd_does_not_hold_the_task_it_starts_on(pd):
-    """Without adaptation the base misses the 2 cm target and the force error exceeds 1 N RMS."""
+    """Without adaptation the force error exceeds 1 N RMS and the tip leaves the surface."""
     m = pd.metrics
     _safe(pd)
-    assert m['rms_position_error_m'] > 0.02 and m['rms_force_error_true_n'] > 1.0
+    assert m['rms_force_error_true_n'] > 1.0 and m['contact_lost_true_s'] > 0.0
     assert m['final_alpha_hat'] == 0.005             # frozen at surface_initial
     assert np.all(pd.law.c_hat == 0.0)
 

@@ -17,6 +17,7 @@
 import math
 
 from mobman_control.params import load_config
+from mobman_control.start_maneuver import StartManeuver
 from mobman_experiment.runner import run
 from mobman_sim.scenario import load_scenario
 from mobman_sim.share import package_file as default_path
@@ -41,9 +42,16 @@ def test_converges_to_the_paper_targets(result):
     force_true = math.sqrt(np.mean((a['force_true'][last] - 10.0) ** 2))
     assert pos < 0.02 and heading < 0.02 and arm < 0.01
     assert force < 0.5 and force_true < 0.5
-    # The first two seconds are the transient from the paper's initial state.
-    first = a['t'] < 2.0
-    assert math.sqrt(np.max(a['e_x'][first] ** 2 + a['e_y'][first] ** 2)) > 0.2
+    # The paper's initial state is pi/2 off the path's heading and rolling backwards:
+    # the start maneuver (docs/theory.md, change 17) turns the base onto the path
+    # (theta from pi/2 to 0 by t = 6 s) and the base stays within 0.15 m of it (the
+    # path from t = 0 swung it 1.7 m off the circle).
+    assert isinstance(result.law.reference.path, StartManeuver)
+    assert a['theta'][0] == pytest.approx(0.5 * math.pi)
+    assert abs(a['theta_d'][0] - a['theta'][0]) < 1e-9
+    at6 = np.searchsorted(a['t'], 6.0)
+    assert abs(a['theta_d'][at6] - 0.5 * math.pi) > 1.0
+    assert math.sqrt(np.max(a['e_x'] ** 2 + a['e_y'] ** 2)) < 0.15
 
 
 def test_estimate_contact_and_limits(result):

@@ -122,7 +122,9 @@ def test_the_pd_laws_efforts_are_its_equations_for_known_errors(paper):
     # K_sigma = 1: these velocity errors then stay below the effort limits, so the
     # equations are compared unclipped; the tool's inertia (tested in test_law_terms)
     # is left out of the hand-written force.
-    config = load_config(PD_FILE).replace(k_sigma=(1.0,) * 5, tool_inertia=False)
+    # The chained loop (28) from the first step: no start maneuver, no pose tracker.
+    config = load_config(PD_FILE).replace(k_sigma=(1.0,) * 5, tool_inertia=False,
+                                          start_maneuver=False, auto_pose_tracker=False)
     rng = np.random.default_rng(5)
     for _ in range(20):
         t = rng.uniform(0.0, 6.0)
@@ -254,17 +256,22 @@ def test_the_model_has_the_simulators_inertias(paper, model):
     assert data.mass[0] == pytest.approx(total, rel=1e-12)
 
 
-def test_the_computed_torque_efforts_are_the_pd_laws_plus_the_model_term(paper, model):
+@pytest.mark.parametrize('loop', ['chained', 'pose'])
+def test_the_computed_torque_efforts_are_the_pd_laws_plus_the_model_term(paper, model, loop):
     """
     tau_CT = tau_PD + B2^-1 M v_dot + n (the PD law on the true surface, no saturation).
 
     The reference acceleration v_dot is what the computed-torque law hands
-    its model; the model term is evaluated independently (crba, nle).
+    its model; the model term is evaluated independently (crba, nle), in the
+    chained coordinates of the base loop: about the path's origin for (28)
+    from the first step, about the desired point p_d(t) for the pose tracker
+    (the defaults: a start maneuver, then the pose tracker).
     """
     scenario, geometry, reference, dt, urdf = paper
     alpha = scenario.surface.alpha
-    pd = load_config(PD_FILE).replace(surface_initial=alpha, saturate_efforts=False)
-    ct = load_config(CT_FILE).replace(saturate_efforts=False)
+    chained = {'start_maneuver': False, 'auto_pose_tracker': False} if loop == 'chained' else {}
+    pd = load_config(PD_FILE).replace(surface_initial=alpha, saturate_efforts=False, **chained)
+    ct = load_config(CT_FILE).replace(saturate_efforts=False, **chained)
     rng = np.random.default_rng(17)
     for _ in range(10):
         t = rng.uniform(0.0, 6.0)
@@ -276,6 +283,12 @@ def test_the_computed_torque_efforts_are_the_pd_laws_plus_the_model_term(paper, 
         law.model.inverse_dynamics = lambda q_, u_, a_, o_: seen.append(a_) or real(q_, u_, a_, o_)
         tau_ct = law.step(meas)
         tau_pd = ForceMotionLaw(pd, geometry, reference, dt).step(meas)
+        if loop == 'pose':
+            # About p_d(t): the robot's place relative to it (the inertias do not
+            # depend on where the base is), u from the same q_dot.
+            x_d, y_d, _ = law.reference.path.pose(t)
+            q = q - np.array([x_d, y_d, 0.0, 0.0, 0.0, 0.0])
+            u = kin.u_from_q_dot(q, q_dot)
         term = _reduced_dynamics(model, q, u, np.array(seen[0]))
         np.testing.assert_allclose(tau_ct, tau_pd + kin.input_matrix_inverse(q, geometry) @ term,
                                    rtol=1e-7, atol=1e-7)

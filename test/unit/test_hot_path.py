@@ -212,7 +212,7 @@ def reference_run(sc, cfg, duration):
             normal_force, tilt = world.contact_truth()
             gt = {'force': normal_force, 'in_contact': normal_force > 0.0, 'tilt': tilt,
                   'alpha': sc.surface.alpha}
-            rec.record(meas.t, meas.q, desired_q(reference, meas.t), law.telemetry.force,
+            rec.record(meas.t, meas.q, desired_q(law.reference, meas.t), law.telemetry.force,
                        reference.force, law.alpha_hat, tau, law.c_hat, law.omega_hat,
                        law.eta, truth=gt)
             world.step()

@@ -62,7 +62,9 @@ def _measurement(rng, t=1.0):
 
 def test_l_is_orthogonal_to_the_estimated_constraint_along_a_trajectory():
     """L^T J2^T = 0 of (20) at every step of a random walk of the state."""
-    law = ForceMotionLaw(make_config(), G, Reference(), 1e-3)
+    # The chained loop's coordinates, about the origin (kin.tip_jacobian_u's), from the start.
+    config = make_config({'start_maneuver': False, 'auto_pose_tracker': False})
+    law = ForceMotionLaw(config, G, Reference(), 1e-3)
     rng = np.random.default_rng(11)
     m = _measurement(rng)
     for k in range(200):

@@ -576,6 +576,7 @@ def test_a_copied_state_keeps_its_arrays_as_views():
         assert _states_equal(twin, law.state) == []
     other = ForceMotionLaw(DEFAULT, G, REF, 1e-3)
     other.state = copy.deepcopy(law.state)
+    other.reference = law.reference          # as planned at the first step (start maneuver)
     for m in meas[20:]:
         assert law.step(m).tobytes() == other.step(m).tobytes()
     assert _states_equal(law.state, other.state) == []

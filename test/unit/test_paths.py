@@ -314,7 +314,7 @@ def test_waypoint_heading_is_continuous_over_a_full_turn():
 
 LOOP_GAINS = SimpleNamespace(k0=5.0, k1=6.0, k2=1.0, k3=1.0, k_x=2.0, k_y=8.0, k_theta=4.0,
                              bound_references=False, speed_max=2.5, lateral_accel_max=3.0,
-                             k_a=(1.0, 1.0), k_u1=(1.0, 1.0))
+                             k_a=(1.0, 1.0), k_u1=(1.0, 1.0), auto_pose_tracker=False)
 
 
 @pytest.mark.parametrize('tracker', ['chained', 'unicycle'])

@@ -1,0 +1,272 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A reference that starts at the robot's state and joins the path: the start maneuver.
+
+The paper's law tracks q_d(t) from t = 0 wherever the robot is: a base that
+starts off the path's start, turned away from it or moving, sees a step of
+error that its loops close with full efforts (docs/theory.md, change 17).
+:func:`plan_start` plans instead, from the state the law measures at its
+first step, a motion a differential drive can follow exactly (no sideways
+motion, v and omega continuous), in at most four pieces:
+
+1. **brake**: v and omega fall from the measured (v0, omega0) to 0 together,
+   v = v0 (1 + cos(pi t / T)) / 2 (the same for omega): the base runs along an
+   arc of constant curvature omega0 / v0 and stops;
+2. **turn** in place towards the path's start (or away from it, to back onto
+   it, whichever turns less);
+3. **drive** straight onto the path's start;
+4. **turn** in place to the path's starting heading;
+
+each rest-to-rest move on the cosine ramps of mobman_control.paths.ramp_profile
+within the maneuver's speed and acceleration limits. Then the path itself,
+delayed to start when the maneuver ends; a path that does not start at rest
+is first entered from rest (paths.RampedIn, over the time :func:`ramp_time`
+that keeps its accelerations within the maneuver's). A start
+closer than ``NEAR`` to the path's start skips the turn and the drive, and the
+last turn moves the position by what is left (at most ``NEAR``). A robot
+already on the path's start pose at its start velocity gets no maneuver.
+"""
+
+from collections import namedtuple
+import math
+
+from .kinematics import wrap_angle
+from .paths import _check
+from .paths import Delayed
+from .paths import Path
+from .paths import ramp_profile
+from .paths import ramp_state
+from .paths import RampedIn
+
+#: Limits of the maneuver: forward speed (m/s), acceleration (m/s^2), yaw rate (rad/s),
+#: yaw acceleration (rad/s^2).
+StartLimits = namedtuple('StartLimits', 'speed accel yaw_rate yaw_accel')
+
+#: The largest rate of the ramp-in's quintic smoothstep, tau_ddot T (paths.RampedIn).
+RAMP_PEAK = 15.0 / 8.0
+
+#: Below this distance (m) from the path's start the maneuver does not drive.
+NEAR = 0.01
+#: A robot this close to the path's start state needs no maneuver: position (m),
+#: heading (rad), forward speed (m/s), yaw rate (rad/s).
+ON_PATH = (1e-3, 1e-3, 1e-3, 1e-3)
+
+#: How long (s) a robot at rest within NEAR of the start, heading on, is moved onto it.
+HOLD = 1.0
+
+#: One piece of the maneuver: it starts at t0 (s) at pose (x, y, theta) and lasts T (s).
+_Piece = namedtuple('_Piece', 'kind t0 T x y th a b c')
+
+
+def _brake(t, p):
+    """Return (x, y, th, v, w, v_dot, w_dot) at t on a brake piece (a = v0, b = omega0)."""
+    v0, w0, T = p.a, p.b, p.T
+    k = math.pi * t / T
+    ratio = 0.5 * (1.0 + math.cos(k))
+    g = 0.5 * t + T / (2.0 * math.pi) * math.sin(k)       # the integral of ratio
+    rate = -0.5 * math.pi / T * math.sin(k)
+    half = 0.5 * w0 * g                                   # half the heading change
+    sinc = math.sin(half) / half if abs(half) > 1e-9 else 1.0
+    mid = p.th + half                                     # a chord along the mid heading
+    run = v0 * g * sinc
+    return (p.x - run * math.sin(mid), p.y + run * math.cos(mid), p.th + w0 * g,
+            v0 * ratio, w0 * ratio, v0 * rate, w0 * rate)
+
+
+def _move(t, p):
+    """Return the state at t on a turn (a = the angle) or a drive (a = the signed distance)."""
+    top, ramp, length = p.b, p.c, abs(p.a)
+    s, v, acc = ramp_state(t, top, ramp, p.T, length)
+    sign = 1.0 if p.a >= 0.0 else -1.0
+    s, v, acc = sign * s, sign * v, sign * acc
+    if p.kind == 'turn':
+        return p.x, p.y, p.th + s, 0.0, v, 0.0, acc
+    return p.x - s * math.sin(p.th), p.y + s * math.cos(p.th), p.th, v, 0.0, acc, 0.0
+
+
+def _moved(kind, start, amount, top, accel):
+    """Return the piece of a rest-to-rest turn or drive by amount from start (t0, x, y, th)."""
+    t0, x, y, th = start
+    peak, ramp, duration = ramp_profile(top, abs(amount), accel)
+    return _Piece(kind, t0, duration, x, y, th, amount, peak, ramp)
+
+
+def _hold(t, p):
+    """Return the state on a hold piece: at rest."""
+    return p.x, p.y, p.th, 0.0, 0.0, 0.0, 0.0
+
+
+_STEPS = {'brake': _brake, 'turn': _move, 'drive': _move, 'hold': _hold}
+
+
+def _fraction(t, p):
+    """Return how far (0 to 1) the piece has gone at t: the share of its distance or angle."""
+    if p.kind == 'brake':
+        return (0.5 * t + p.T / (2.0 * math.pi) * math.sin(math.pi * t / p.T)) / (0.5 * p.T)
+    if p.kind == 'hold':
+        x = min(max(t / p.T, 0.0), 1.0)
+        return x * x * (3.0 - 2.0 * x)
+    return ramp_state(t, p.b, p.c, p.T, abs(p.a))[0] / abs(p.a)
+
+
+def _end(piece):
+    """Return (t, x, y, th) at the end of a piece."""
+    x, y, th = _STEPS[piece.kind](piece.T, piece)[:3]
+    return piece.t0 + piece.T, x, y, th
+
+
+def starts_at_rest(path):
+    """Return True when the path's speed and yaw rate are 0 at its start."""
+    v, w = path.velocity(0.0)
+    return v == 0.0 and w == 0.0
+
+
+def ramp_time(path, limits):
+    """
+    Return the time (s) that enters path from rest within the maneuver's accelerations.
+
+    On paths.RampedIn over T, v = tau_dot v' peaks in acceleration at
+    RAMP_PEAK v' / T (and omega likewise): T = RAMP_PEAK max(|v'(0)| / accel,
+    |omega'(0)| / yaw_accel), the path's own rates at its start.
+    """
+    v, w = path.velocity(0.0)
+    return RAMP_PEAK * max(abs(v) / limits.accel, abs(w) / limits.yaw_accel)
+
+
+def on_path(path, t, pose, v0, w0):
+    """Return True when (pose, v0, w0) is the path's state at t within ON_PATH."""
+    x, y, th = path.pose(t)
+    v, w = path.velocity(t)
+    tol = ON_PATH
+    return (math.hypot(pose[0] - x, pose[1] - y) <= tol[0]
+            and abs(wrap_angle(pose[2] - th)) <= tol[1]
+            and abs(v0 - v) <= tol[2] and abs(w0 - w) <= tol[3])
+
+
+def plan_pieces(start_pose, v0, w0, t0, target, limits):
+    """
+    Return the pieces from the robot's (pose, v0, w0) at t0 to rest on the target pose.
+
+    The headings are unwrapped so that the last piece ends on target[2]
+    exactly: the robot's heading enters as the angle of its class nearest the
+    plan (only its sine and cosine matter to the law).
+    """
+    x, y, th = start_pose
+    pieces = []
+    cursor = (t0, x, y, th)
+    if v0 != 0.0 or w0 != 0.0:
+        T = max(0.5 * math.pi * abs(v0) / limits.accel,
+                0.5 * math.pi * abs(w0) / limits.yaw_accel)
+        pieces.append(_Piece('brake', t0, T, x, y, th, v0, w0, 0.0))
+        cursor = _end(pieces[-1])
+    dx, dy = target[0] - cursor[1], target[1] - cursor[2]
+    distance = math.hypot(dx, dy)
+    if distance > NEAR:
+        facing = math.atan2(-dx, dy)              # the heading whose forward axis is (dx, dy)
+        turn = wrap_angle(facing - cursor[3])
+        sign = 1.0
+        if abs(turn) > 0.5 * math.pi:             # back onto it: the smaller turn
+            turn, sign = wrap_angle(turn + math.pi), -1.0
+        if turn != 0.0:
+            pieces.append(_moved('turn', cursor, turn, limits.yaw_rate, limits.yaw_accel))
+            cursor = _end(pieces[-1])
+        pieces.append(_moved('drive', cursor, sign * distance, limits.speed, limits.accel))
+        cursor = _end(pieces[-1])
+    turn = wrap_angle(target[2] - cursor[3])
+    if turn != 0.0:
+        pieces.append(_moved('turn', cursor, turn, limits.yaw_rate, limits.yaw_accel))
+    elif not pieces:                              # at rest, heading on, position near
+        pieces.append(_Piece('hold', t0, HOLD, x, y, th, 0.0, 0.0, 0.0))
+    shift = target[2] - _end(pieces[-1])[3]       # a whole number of turns, to float noise
+    return [p._replace(th=p.th + shift) for p in pieces], shift
+
+
+class StartManeuver(Path):
+    """The planned pieces from the robot's first state, then the path (delayed to join)."""
+
+    def __init__(self, path, start_pose, v0, w0, t0, limits):
+        """Plan from the robot's pose (x, y, theta), v0, omega0 at t0 onto path."""
+        for key, value in zip(StartLimits._fields, limits):
+            _check(f'start_{key}', value, positive=True)
+        self.task = path
+        inner = path if starts_at_rest(path) else RampedIn(path, ramp_time(path, limits))
+        self.pieces, _ = plan_pieces(start_pose, v0, w0, t0, inner.pose(0.0), limits)
+        self.t_start = float(t0)
+        self.t_join = _end(self.pieces[-1])[0]
+        self._start = tuple(float(v) for v in start_pose)
+        # What the last piece leaves of the distance to the start (< NEAR, 0 after a
+        # drive) is moved during that piece.
+        end, start = _end(self.pieces[-1]), inner.pose(0.0)
+        self._gap = (start[0] - end[1], start[1] - end[2])
+        self.joined = Delayed(inner, self.t_join)
+        ramp = inner.ramp if isinstance(inner, RampedIn) else 0.0
+        self.t_settled = self.t_join + ramp         # at the path's own pace from here on
+        self.origin = path.origin
+        self.duration = self.joined.duration
+        self.key = ('start', self._start, float(v0), float(w0), self.t_start, tuple(limits),
+                    type(path).__name__, path.key)
+
+    def span(self):
+        """Return the maneuver and one span of the path."""
+        return self.t_join + self.joined.span()
+
+    def sample_times(self, samples):
+        """Return samples over the maneuver, then the joined path's."""
+        first = max(samples // 4, 2)
+        own = [self.t_start + (self.t_join - self.t_start) * i / (first - 1)
+               for i in range(first)]
+        return own + self.joined.sample_times(samples - first)
+
+    def _state(self, t):
+        """Return (x, y, th, v, w, v_dot, w_dot) at t, or None on the joined path."""
+        if t >= self.t_join:
+            return None
+        for p in self.pieces:
+            if t < p.t0 + p.T:
+                break
+        local = max(t - p.t0, 0.0)             # before t0: at the start, as at t0
+        out = _STEPS[p.kind](local, p)
+        if p is self.pieces[-1] and self._gap != (0.0, 0.0):
+            s = _fraction(local, p)
+            out = (out[0] + s * self._gap[0], out[1] + s * self._gap[1]) + out[2:]
+        return out
+
+    def pose(self, t):
+        """Return the maneuver's pose, then the joined path's."""
+        s = self._state(t)
+        return self.joined.pose(t) if s is None else s[:3]
+
+    def velocity(self, t):
+        """Return (v_d, omega_d) of the maneuver, then of the joined path."""
+        s = self._state(t)
+        return self.joined.velocity(t) if s is None else s[3:5]
+
+    def acceleration(self, t):
+        """Return (v_d_dot, omega_d_dot) of the maneuver, then of the joined path."""
+        s = self._state(t)
+        return self.joined.acceleration(t) if s is None else s[5:7]
+
+
+def plan_start(path, pose, v0, w0, t0, limits):
+    """
+    Return the path the law tracks from a robot at pose, moving at (v0, w0), at t0.
+
+    path itself when the robot is on the path's state at t0 (within ON_PATH);
+    else a StartManeuver onto the path's start.
+    """
+    if on_path(path, t0, pose, v0, w0):
+        return path
+    return StartManeuver(path, pose, v0, w0, t0, limits)

@@ -1,0 +1,238 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The start maneuver (mobman_control.start_maneuver) and the law's use of it.
+
+For starts drawn anywhere within 1 m of a path's start, at any heading,
+rolling either way and turning: the maneuver begins on the robot's state,
+moves as a differential drive can (pose rates against central differences,
+no side slip), keeps its speed, yaw rate and accelerations within the
+limits (or within the robot's own rates, while it brakes), and hands over to
+the path on its start pose at rest, its heading exactly the path's. Then the
+special cases (on the path already, at rest near the start, a target behind
+the robot) and the law: the first step plans, reset() forgets the plan, the
+switch off leaves the path as given.
+"""
+
+import math
+
+from conftest import examples
+from hypothesis import given
+from hypothesis import settings
+from hypothesis import strategies as st
+from mobman_control.controllers import make_law
+from mobman_control.kinematics import Geometry
+from mobman_control.kinematics import wrap_angle
+from mobman_control.law_terms import chained_errors
+from mobman_control.measurement import Measurement
+from mobman_control.params import make_config
+from mobman_control.paths import Circle
+from mobman_control.paths import Line
+from mobman_control.paths import Waypoints
+from mobman_control.reference import entered
+from mobman_control.reference import Reference
+from mobman_control.reference import start_limits
+from mobman_control.start_maneuver import NEAR
+from mobman_control.start_maneuver import plan_start
+from mobman_control.start_maneuver import RAMP_PEAK
+from mobman_control.start_maneuver import ramp_time
+from mobman_control.start_maneuver import StartLimits
+from mobman_control.start_maneuver import StartManeuver
+from mobman_sim.robot_description import generate_urdf
+from mobman_sim.scenario import load_scenario
+from mobman_sim.scenario import paper_scenario_path
+import numpy as np
+import pytest
+
+LIMITS = StartLimits(speed=0.5, accel=1.0, yaw_rate=1.0, yaw_accel=1.0)
+PATHS = {
+    'circle': Circle(0.0, 0.0, 2.0, 1.0),
+    'circle_clockwise': Circle(1.0, -1.0, 1.5, -0.7),
+    'line': Line((1.0, 0.5), 0.3, 0.8, 3.0, 0.5),
+    'waypoints': Waypoints([(0.0, 0.0), (2.0, 1.0), (3.0, 3.0)], 0.6, 0.5),
+}
+H = 1e-5
+
+
+def start_of(path, offset, direction, heading, v0, w0):
+    """Return a robot pose offset from the path's start."""
+    x, y, _ = path.pose(0.0)
+    return (x + offset * math.cos(direction), y + offset * math.sin(direction), heading)
+
+
+def diff(f, t):
+    """Return the central difference of the tuple-valued f at t."""
+    a, b = f(t + H), f(t - H)
+    return [(p - q) / (2.0 * H) for p, q in zip(a, b)]
+
+
+starts = st.tuples(st.floats(0.0, 1.0), st.floats(-math.pi, math.pi),
+                   st.floats(-10.0, 10.0), st.floats(-0.5, 0.5), st.floats(-1.0, 1.0),
+                   st.floats(0.0, 2.0))
+
+
+@pytest.mark.parametrize('name', sorted(PATHS))
+@settings(max_examples=examples(40), deadline=None)
+@given(start=starts)
+def test_maneuver_starts_on_the_robot_and_joins_the_path_at_rest(name, start):
+    """q_d(t0) and its rates are the robot's; at t_join it is on the path's start, at rest."""
+    path = PATHS[name]
+    offset, direction, heading, v0, w0, t0 = start
+    pose = start_of(path, offset, direction, heading, v0, w0)
+    m = plan_start(path, pose, v0, w0, t0, LIMITS)
+    assert isinstance(m, StartManeuver)
+    x, y, th = m.pose(t0)
+    assert math.hypot(x - pose[0], y - pose[1]) < 1e-9
+    assert abs(wrap_angle(th - pose[2])) < 1e-9
+    v, w = m.velocity(t0)
+    assert abs(v - v0) < 1e-12 and abs(w - w0) < 1e-12
+    joined = m.joined.inner                               # the path, entered from rest
+    xs, ys, ths = joined.pose(0.0)
+    xe, ye, the = m.pose(m.t_join - 1e-9)
+    assert math.hypot(xe - xs, ye - ys) < 1e-6
+    assert abs(the - ths) < 1e-6                          # the same angle, not only mod 2 pi
+    assert max(abs(r) for r in m.velocity(m.t_join - 1e-9)) < 1e-6
+    t = m.t_join + 0.5
+    assert m.pose(t) == joined.pose(t - m.t_join)
+
+
+@pytest.mark.parametrize('name', sorted(PATHS))
+@settings(max_examples=examples(30), deadline=None)
+@given(start=starts, fraction=st.floats(0.0, 1.0))
+def test_maneuver_moves_as_a_differential_drive_within_its_limits(name, start, fraction):
+    """Pose rates are (-v sin, v cos, omega) with no side slip; rates and accelerations bounded."""
+    path = PATHS[name]
+    offset, direction, heading, v0, w0, t0 = start
+    m = plan_start(path, start_of(path, offset, direction, heading, v0, w0), v0, w0, t0,
+                   LIMITS)
+    t = m.t_start + fraction * (m.t_join - m.t_start)
+    if any(abs(t - (p.t0 + p.T)) < 2 * H for p in m.pieces) or abs(t - m.t_start) < 2 * H:
+        return                                            # the joints of the pieces
+    dx, dy, dth = diff(m.pose, t)
+    v, w = m.velocity(t)
+    th = m.pose(t)[2]
+    last = m.pieces[-1]
+    slip_tol = 1e-6 + (NEAR / last.T * 2.0 if t >= last.t0 else 0.0)  # the gap, moved last
+    assert abs(dx * math.cos(th) + dy * math.sin(th)) < slip_tol
+    assert abs(dth - w) < 1e-6
+    assert abs(v) <= max(LIMITS.speed, abs(v0)) + 1e-9
+    assert abs(w) <= max(LIMITS.yaw_rate, abs(w0)) + 1e-9
+    a, w_dot = m.acceleration(t)
+    assert abs(a) <= LIMITS.accel + 1e-9 and abs(w_dot) <= LIMITS.yaw_accel + 1e-9
+    da, dw = diff(m.velocity, t)
+    assert abs(da - a) < 1e-4 and abs(dw - w_dot) < 1e-4
+
+
+def test_the_ramp_in_keeps_the_maneuvers_accelerations():
+    """A path that starts moving is entered from rest over RAMP_PEAK max(v / a, w / b)."""
+    path = PATHS['circle']                               # v = 2 m/s, omega = 1 rad/s
+    assert ramp_time(path, LIMITS) == pytest.approx(RAMP_PEAK * 2.0 / LIMITS.accel)
+    m = plan_start(path, (2.0, 0.0, math.pi / 2), -0.5, 0.0, 0.0, LIMITS)
+    ts = np.linspace(m.t_join, m.t_settled + 1.0, 4001)
+    acc = np.array([m.acceleration(t) for t in ts])
+    assert np.abs(acc[:, 0]).max() <= LIMITS.accel * (1.0 + 1e-6)
+    assert np.abs(acc[:, 0]).max() >= 0.99 * LIMITS.accel   # the bound is reached, not loose
+    assert m.velocity(m.t_settled + 1.0) == pytest.approx(path.velocity(
+        m.t_settled + 1.0 - m.t_join - 0.5 * (m.t_settled - m.t_join)))
+
+
+def test_the_papers_start_brakes_drives_back_and_turns():
+    """Rolling backwards at 0.5 m/s, heading pi/2 off: brake, drive back, turn -pi/2."""
+    m = plan_start(PATHS['circle'], (2.0, 0.0, math.pi / 2), -0.5, 0.0, 0.0, LIMITS)
+    assert [p.kind for p in m.pieces] == ['brake', 'drive', 'turn']
+    brake, drive, turn = m.pieces
+    assert brake.T == pytest.approx(0.5 * math.pi * 0.5 / LIMITS.accel)
+    assert drive.a == pytest.approx(0.5 * 0.5 * brake.T)    # forward: the way it came
+    assert turn.a == pytest.approx(-0.5 * math.pi)
+
+
+def test_a_target_behind_is_backed_onto():
+    """A start 0.5 m ahead of the path's start, facing away: no turn, a drive backwards."""
+    path = PATHS['line']                                   # heading 0.3
+    x, y, th = path.pose(0.0)
+    ahead = (x - 0.5 * math.sin(th), y + 0.5 * math.cos(th), th)
+    m = plan_start(path, ahead, 0.0, 0.0, 0.0, LIMITS)
+    assert [p.kind for p in m.pieces] == ['drive']
+    assert m.pieces[0].a == pytest.approx(-0.5)
+
+
+def test_a_robot_on_the_path_gets_the_path_itself():
+    """At the path's state at t0, nothing is planned; near its start at rest, a hold."""
+    path = PATHS['circle']
+    t0 = 0.3
+    v, w = path.velocity(t0)
+    assert plan_start(path, path.pose(t0), v, w, t0, LIMITS) is path
+    line = PATHS['line']
+    x, y, th = line.pose(0.0)
+    m = plan_start(line, (x + 0.004, y, th), 0.0, 0.0, 0.0, LIMITS)
+    assert [p.kind for p in m.pieces] == ['hold']
+    assert m.pose(m.t_join - 1e-9)[:2] == pytest.approx((x, y), abs=1e-6)
+
+
+def test_bad_limits_are_refused_by_name():
+    """A limit that is not > 0 is a ValueError naming start_<limit>."""
+    with pytest.raises(ValueError, match='start_yaw_accel'):
+        StartManeuver(PATHS['circle'], (0.0, 0.0, 0.0), 0.0, 0.0, 0.0,
+                      LIMITS._replace(yaw_accel=0.0))
+
+
+def measurement(q, q_dot, t=0.0):
+    """Return a Measurement at q, q_dot, out of contact."""
+    return Measurement(t=t, q=np.array(q, float), q_dot=np.array(q_dot, float),
+                       force=np.zeros(3))
+
+
+@pytest.mark.parametrize('law', ['adaptive', 'computed_torque'])
+def test_the_law_plans_at_its_first_step_and_forgets_on_reset(law):
+    """The first step enters the path from the measured state; reset() restores the task."""
+    config = make_config({'law': law})
+    task = Reference.circle()
+    urdf = generate_urdf(load_scenario(paper_scenario_path()).robot)
+    ctrl = make_law(config, Geometry(), task, 0.001, urdf=urdf, surface=0.05)
+    q = (2.0, 0.0, math.pi / 2, math.pi / 2, math.pi / 2, 0.1)
+    q_dot = (0.5, 0.0, 0.0, 0.0, 0.0, 0.0)                # x_dot 0.5 at theta = pi/2: v = -0.5
+    ctrl.step(measurement(q, q_dot))
+    path = ctrl.reference.path
+    assert isinstance(path, StartManeuver) and path.task is task.path
+    assert path.velocity(0.0) == pytest.approx((-0.5, 0.0))
+    ctrl.step(measurement(q, q_dot, 0.001))
+    assert ctrl.reference.path is path                    # planned once
+    ctrl.reset()
+    assert ctrl.reference.path is task.path
+
+
+def test_the_switch_off_tracks_the_path_as_given():
+    """start_maneuver false: the paper's law tracks q_d(t) from wherever the robot is."""
+    law = make_law(make_config({'start_maneuver': False}), Geometry(), Reference.circle(),
+                   0.001)
+    law.step(measurement((2.0, 0.0, math.pi / 2, math.pi / 2, math.pi / 2, 0.1),
+                         (0.5, 0.0, 0.0, 0.0, 0.0, 0.0)))
+    assert law.reference.path == Circle(0.0, 0.0, 2.0, 1.0)
+
+
+def test_the_pose_tracker_runs_until_the_path_is_at_its_own_pace():
+    """Before start_until the chained loop's reference is the pose tracker's; after, (28)'s."""
+    ref = entered(Reference.circle(), (2.0, 0.0, math.pi / 2, 0, 0, 0), (0.5, 0, 0, 0, 0, 0),
+                  0.0, start_limits(make_config({})))
+    assert ref.start_until == ref.path.t_settled > ref.path.t_join > 0.0
+    p = make_config({})
+    q, q_dot = (2.0, 0.0, 1.0, 1.5, 1.5, 0.1), (0.1, 0.2, 0.3, 0.0, 0.0, 0.0)
+    before = chained_errors(q, q_dot, ref.start_until - 0.01, ref, 0.0, (0.0,) * 4, p)
+    after = chained_errors(q, q_dot, ref.start_until + 0.01, ref, 0.0, (0.0,) * 4, p)
+    # The pose tracker takes zeta about the desired point, (28) about the path's origin.
+    x_d, y_d, _ = ref.path.pose(ref.start_until - 0.01)
+    c, s = math.cos(1.0), math.sin(1.0)
+    assert before[2] == pytest.approx((2.0 - x_d) * c + (0.0 - y_d) * s)
+    assert after[2] == pytest.approx(2.0 * c)
