@@ -89,7 +89,8 @@ def main(argv=None):
                                 controller_path=args.controller,
                                 corners=args.corners != 'none', worst=args.worst,
                                 duration=args.duration, figures=not args.no_figures,
-                                progress=not args.no_progress, scheduler=args.scheduler)
+                                progress=not args.no_progress, scheduler=args.scheduler,
+                                sets=args.overrides)
         except (InputError, OSError) as exc:
             return usage_error('mobman-experiment', exc)
         print(text)

@@ -75,6 +75,7 @@ from .envelope_plots import worst_series
 from .inputs import check_duration
 from .inputs import InputError
 from .inputs import read_faults
+from .inputs import split_overrides
 from .metrics import to_jsonable
 from .metrics import write_json
 from .plots import make_figures
@@ -148,6 +149,7 @@ class Envelope:
     scenario_raw: dict
     controller_path: str
     controller_defaults: object
+    base: dict = dataclasses.field(default_factory=dict)   # --set: {'scenario', 'controller'}
 
     @property
     def enabled(self):
@@ -308,13 +310,15 @@ def _read_yaml(path):
         raise EnvelopeError(f'{path}: not valid YAML: {exc}') from None
 
 
-def load_envelope(path, scenario_path=None, controller_path=None):
+def load_envelope(path, scenario_path=None, controller_path=None, sets=()):
     """
     Read and check an envelope file; return its Envelope.
 
-    Every dimension is checked, and the nominal case and every corner are
-    built (scenario, controller and faults, as a run would), so a bad key or
-    value is refused, naming it, before any run starts.
+    sets: KEY=VALUE strings (``--set``) applied to every case before its
+    dimensions (a dimension's value wins; a scale or ratio starts from the
+    set value). Every dimension is checked, and the nominal case and every
+    corner are built (scenario, controller and faults, as a run would), so a
+    bad key or value is refused, naming it, before any run starts.
     """
     scenario_path = scenario_path or package_file('config', 'scenarios', 'paper.yaml')
     controller_path = controller_path or package_file('config', 'controller.yaml')
@@ -330,15 +334,16 @@ def load_envelope(path, scenario_path=None, controller_path=None):
     if not isinstance(touch, bool):
         raise EnvelopeError(f'{path}: touch_at_start: expected true or false, got {touch!r}')
     _, scenario_raw = _read_yaml(scenario_path)
+    c_set, s_set = split_overrides(sets)
     try:
-        defaults = load_config(controller_path)
+        defaults = load_config(controller_path, overrides=dict(c_set))
     except ConfigError as exc:
-        raise EnvelopeError(str(exc)) from None
+        raise EnvelopeError(f'--set: {exc}') from None
     dims = tuple(_dimension(str(name), entry, f'{path}: dimensions.{name}', scenario_raw)
                  for name, entry in doc['dimensions'].items())
     _check_targets_once(dims, path)
     env = Envelope(os.path.abspath(path), text, doc, duration, touch, dims, scenario_raw,
-                   controller_path, defaults)
+                   controller_path, defaults, {'scenario': s_set, 'controller': c_set})
     for case in corner_cases(env, dedupe=False):
         try:
             case_inputs(env, case)
@@ -492,7 +497,8 @@ def case_overrides(env, case):
     modes (value, pose, scale, ratio, steps); then, with touch_at_start,
     surface.c and the sphere's fit band follow the tip at t = 0.
     """
-    over = {'scenario': {}, 'controller': {}, 'faults': {}}
+    over = {'scenario': dict(env.base.get('scenario', {})),
+            'controller': dict(env.base.get('controller', {})), 'faults': {}}
     dims = [d for d in env.enabled if d.name in case['values']]
     for d in dims:
         if d.mode == 'value' and d.targets[0] not in POSE_TARGETS:
@@ -853,7 +859,7 @@ _WALL = ('wall_seconds', 'real_time_factor')
 
 def run_envelope(path, out, samples, seed=0, jobs=2, scenario_path=None,
                  controller_path=None, corners=True, worst=3, duration=None, figures=True,
-                 progress=True, scheduler=None):
+                 progress=True, scheduler=None, sets=()):
     """
     Run an envelope; write envelope.json, envelope.md, cases.csv and the figures to out.
 
@@ -862,10 +868,11 @@ def run_envelope(path, out, samples, seed=0, jobs=2, scenario_path=None,
     of the worst runs to run again with their time series (out/worst/ID/);
     duration: overrides the file's; scheduler: the address of a Dask
     scheduler to run the cases on (None: $MOBMAN_SCHEDULER, else ``jobs``
-    local processes; see mobman_experiment.engine). Returns the text printed
+    local processes; see mobman_experiment.engine); sets: ``--set`` KEY=VALUE
+    strings applied to every case (load_envelope). Returns the text printed
     by the command.
     """
-    env = load_envelope(path, scenario_path, controller_path)
+    env = load_envelope(path, scenario_path, controller_path, sets)
     if duration is not None:
         env.duration = _duration(duration, '--duration')
     if isinstance(worst, bool) or not isinstance(worst, int) or worst < 0:
@@ -886,6 +893,7 @@ def run_envelope(path, out, samples, seed=0, jobs=2, scenario_path=None,
                 'scenario': os.path.abspath(scenario_path or package_file(
                     'config', 'scenarios', 'paper.yaml')),
                 'controller': os.path.abspath(env.controller_path),
+                'set': list(sets),
                 'criteria': [{'name': n, 'metric': m, 'op': op, 'threshold': t}
                              for n, m, op, t in CRITERIA],
                 'feasibility_check': 'mobman_control.feasibility: stroke, force, traction, '
