@@ -27,16 +27,31 @@ cases:
     set: [adaptive_projection=false]
   - name: with tau_h (40)
     set: [use_tau_h=true]
-  - name: paper k0, k1
-    set: [k0=30.0, k1=200.0]
   - name: K_sigma diag(30, 8, 5, 5, 5)
     set: ['k_sigma=[30.0, 8.0, 5.0, 5.0, 5.0]']
-  - name: k0, k1 = 3, 3
-    set: [k0=3.0, k1=3.0]
-  - name: k0, k1 = 10, 10
-    set: [k0=10.0, k1=10.0]
   - name: speed_max 3, a_lat 4
     set: [speed_max=3.0, lateral_accel_max=4.0]
+  - name: k_x 2, k_theta 3
+    set: [k_x=2.0, k_theta=3.0]
+  - name: k_x 8, k_theta 12
+    set: [k_x=8.0, k_theta=12.0]
+  # The start and the base loop (docs/theory.md, 17 and 18).
+  - name: no start maneuver (before 17)
+    set: [start_maneuver=false]
+  - name: chained loop (before 18)
+    set: [auto_pose_tracker=false]
+  - name: neither (before 17 and 18)
+    set: [start_maneuver=false, auto_pose_tracker=false]
+  - name: start_yaw_accel 2
+    set: [start_yaw_accel=2.0]
+  - name: start_accel 0.5
+    set: [start_accel=0.5]
+  - name: chained loop, paper k0, k1
+    set: [auto_pose_tracker=false, k0=30.0, k1=200.0]
+  - name: chained loop, k0, k1 = 3, 3
+    set: [auto_pose_tracker=false, k0=3.0, k1=3.0]
+  - name: chained loop, k0, k1 = 10, 10
+    set: [auto_pose_tracker=false, k0=10.0, k1=10.0]
   # The changes of this round (docs/theory.md, 14-16), on the paper scenario and on
   # the scenarios that showed the need for them.
   - name: K_sigma = I (before 14)
