@@ -84,6 +84,14 @@ controller:
     start_yaw_rate: 1.0
     # start maneuver: largest yaw acceleration (rad/s^2)
     start_yaw_accel: 1.0
+    # traction: wheel slip (m/s, wheel rim speed against the ground under it) that counts as slipping
+    slip_threshold: 0.3
+    # traction: rate (1/s) at which the wheel-torque factor falls while a wheel slips
+    traction_decay: 10.0
+    # traction: rate (1/s) at which the factor climbs back to 1 once both grip
+    traction_recovery: 0.5
+    # traction: the lowest wheel-torque factor
+    traction_floor: 0.2
     # clip efforts to effort_limits (wheels together, keeping their ratio) with anti-windup on every integrator
     saturate_efforts: true
     # bound eta, the forward speed and the lateral acceleration of the reference
@@ -100,6 +108,8 @@ controller:
     tool_inertia: true
     # plan the reference from the robot's first measured state onto the path's start (brake, turn, drive, turn; then the path from rest) instead of tracking the path from wherever the robot starts
     start_maneuver: true
+    # scale both wheel torques down while a wheel slips (wheel speed against odometry by more than slip_threshold) and back up once they grip
+    traction_control: true
     # desired.tracker auto: follow every path with the pose tracker (beyond the paper); false: auto takes the paper's chained loop (28) for paths that keep turning
     auto_pose_tracker: true
     # add the surface-error compensation tau_h of (40)

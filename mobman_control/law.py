@@ -25,6 +25,7 @@ parameter is used anywhere.
 """
 
 from dataclasses import dataclass, replace
+import math
 from operator import attrgetter
 import struct
 
@@ -44,6 +45,8 @@ from .reference import Reference
 from .reference import start_limits
 from .reference import task_path
 from .surface_models import rate_from_force_general
+from .traction import traction_scale
+from .traction import wheel_slip
 
 
 @dataclass
@@ -129,6 +132,18 @@ def start_of_step(ref, st, p, q, q_dot, t):
     if st.t_prev < ref.start_until <= t and not ref.pose_tracked(p.auto_pose_tracker):
         st.l_row_prev = st.jcal4_prev = None
     return ref
+
+
+def limit_traction(tau, st, q, q_dot, wheel_rates, h, g, p):
+    """Return tau with the wheel torques times st.traction, updated from the wheels' slip."""
+    th = q[2]
+    v = -q_dot[0] * math.sin(th) + q_dot[1] * math.cos(th)
+    slip = wheel_slip(wheel_rates, v, q_dot[2], g.r, g.l)
+    st.traction = s = traction_scale(st.traction, slip, h, p.slip_threshold,
+                                     p.traction_decay, p.traction_recovery, p.traction_floor)
+    if s == 1.0:
+        return tau
+    return [tau[0] * s, tau[1] * s, *tau[2:]]
 
 
 def _state_field(name, doc):
@@ -304,6 +319,9 @@ class ForceMotionLaw:
             st.out_of_contact, h, tau_h, zeta2, ref.force, g, p)
         tau, wheel_sat, arm_sat = (saturate(tau_unsat, p.effort_limits) if p.saturate_efforts
                                    else (tau_unsat, False, False))
+        if p.traction_control and meas.wheel_rates is not None:     # change 19
+            tau = limit_traction(tau, st, q, q_dot, meas.wheel_rates, h, g, p)
+            wheel_sat = wheel_sat or st.traction < 1.0
         eta, mu, vt, force_integral = integrate_filters(               # explicit Euler
             h, st.eta, eta_dot, mu, u_t, vt, vt_dot, st.force_integral, e_lam, in_contact,
             approaching, arm_sat, tau_unsat[4], p)

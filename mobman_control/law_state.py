@@ -56,6 +56,7 @@ class LawState:
     q_dot_prev: Optional[list]         # previous q_dot (6), for the paper variant's q_ddot
     arrays: np.ndarray                 # (16) mu, vartheta, c_hat, W_hat are views of it
     w_general: Optional[tuple]         # all m entries of W_hat of a polynomial surface, or None
+    traction: float = 1.0              # the factor on the wheel torques (traction.py)
 
     @classmethod
     def initial(cls, config, surface=None):
@@ -76,7 +77,7 @@ class LawState:
             eta=0.0, mu=arrays[MU], vartheta=arrays[VARTHETA], force_integral=0.0,
             out_of_contact=0.0, force_filtered=None, c_hat=arrays[C_HAT],
             w_hat=arrays[W_HAT], omega_hat=0.0, t_prev=None, l_row_prev=None,
-            jcal4_prev=None, q_dot_prev=None, arrays=arrays, w_general=general)
+            jcal4_prev=None, q_dot_prev=None, arrays=arrays, w_general=general, traction=1.0)
 
     def __getstate__(self):
         """Return the fields for copy and pickle; the four views are rebuilt from arrays."""

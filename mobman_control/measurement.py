@@ -43,6 +43,7 @@ class Measurement:
     q: np.ndarray
     q_dot: np.ndarray
     force: np.ndarray
+    wheel_rates: tuple = None     # (left, right) wheel speeds (rad/s), or None: not measured
 
 
 def yaw_from_quaternion(qx, qy, qz, qw):
@@ -81,12 +82,13 @@ _HALF_PI = 0.5 * math.pi
 _G0, _G1, _G2 = GRAVITY.tolist()
 
 
-def _new_measurement(t, q, q_dot, force):
-    """Return Measurement(t, q, q_dot, force), made at half the cost of its __init__."""
+def _new_measurement(t, q, q_dot, force, wheel_rates=None):
+    """Return Measurement(t, q, q_dot, force, wheel_rates), at half the cost of its __init__."""
     # The frozen dataclass's __init__ sets each field via object.__setattr__;
     # filling __dict__ at once gives the same object (type, fields, equality).
     meas = _new_object(Measurement)
-    _set_attribute(meas, '__dict__', {'t': t, 'q': q, 'q_dot': q_dot, 'force': force})
+    _set_attribute(meas, '__dict__', {'t': t, 'q': q, 'q_dot': q_dot, 'force': force,
+                                      'wheel_rates': wheel_rates})
     return meas
 
 
@@ -131,14 +133,15 @@ def _measure(t, x, y, qx, qy, qz, qw, vf, vl, wz, a0, a1, a2, d0, d1, d2, f0, f1
 
 
 def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
-                 sensor_force, tool_mass):
+                 sensor_force, tool_mass, wheel_rates=None):
     """
     Build a Measurement from odometry, arm joint states and the sensor force.
 
     base_pose = (x, y, z, qx, qy, qz, qw) of the axle-centre frame (x
     forward), as in nav_msgs/Odometry; base_twist = (vx, vy, vz, wx, wy, wz)
     in that frame (odometry's child-frame convention); arm_* = theta1..3
-    and their rates; sensor_force in the sensor frame.
+    and their rates; sensor_force in the sensor frame; wheel_rates: the
+    (left, right) wheel joint speeds (rad/s) for the slip check, or None.
     """
     x, y, _, qx, qy, qz, qw = base_pose
     a0, a1, a2 = arm_positions[0], arm_positions[1], arm_positions[2]
@@ -149,4 +152,8 @@ def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
         float(base_twist[0]), float(base_twist[1]), float(base_twist[5]),
         float(a0), float(a1), float(a2), float(d0), float(d1), float(d2),
         float(f0), float(f1), float(f2), float(tool_mass))
-    return _new_measurement(t, _array(q), _array(q_dot), _array(force))
+    if wheel_rates is not None:
+        wheel_rates = (float(wheel_rates[0]), float(wheel_rates[1]))
+        if not (_isfinite(wheel_rates[0]) and _isfinite(wheel_rates[1])):
+            raise MeasurementError('non-finite wheel speed')
+    return _new_measurement(t, _array(q), _array(q_dot), _array(force), wheel_rates)

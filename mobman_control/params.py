@@ -174,6 +174,16 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          'start maneuver: top yaw rate of its turns in place (rad/s)', live=False),
     Spec('start_yaw_accel', 'double', 1.0, 1e-6, 100.0,
          'start maneuver: largest yaw acceleration (rad/s^2)', live=False),
+    # Traction (docs/theory.md, change 19; mobman_control.traction).
+    Spec('slip_threshold', 'double', 0.3, 1e-6, 100.0,
+         'traction: wheel slip (m/s, wheel rim speed against the ground under it) that '
+         'counts as slipping'),
+    Spec('traction_decay', 'double', 10.0, 0.0, 1e4,
+         'traction: rate (1/s) at which the wheel-torque factor falls while a wheel slips'),
+    Spec('traction_recovery', 'double', 0.5, 0.0, 1e4,
+         'traction: rate (1/s) at which the factor climbs back to 1 once both grip'),
+    Spec('traction_floor', 'double', 0.2, 0.0, 1.0,
+         'traction: the lowest wheel-torque factor'),
     # The fixes over the printed law, each on its own switch.
     Spec('saturate_efforts', 'bool', True, description='clip efforts to effort_limits '
          '(wheels together, keeping their ratio) with anti-windup on every integrator',
@@ -200,6 +210,10 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          description="plan the reference from the robot's first measured state onto the "
          "path's start (brake, turn, drive, turn; then the path from rest) instead of "
          'tracking the path from wherever the robot starts', paper=False),
+    Spec('traction_control', 'bool', True,
+         description='scale both wheel torques down while a wheel slips (wheel speed '
+         'against odometry by more than slip_threshold) and back up once they grip',
+         paper=False),
     Spec('auto_pose_tracker', 'bool', True, live=False,
          description='desired.tracker auto: follow every path with the pose tracker (beyond '
          "the paper); false: auto takes the paper's chained loop (28) for paths that keep "

@@ -50,10 +50,11 @@ class RunResult:
 
 
 def measurement_of(readings, tool_mass):
-    """Return from_sensors of SensorReadings (the arm joints are the last three)."""
+    """Return from_sensors of SensorReadings (the wheels first, the arm joints last)."""
+    rates = readings.joint_velocities
     return from_sensors(readings.t, readings.base_pose, readings.base_twist,
-                        readings.joint_positions[2:], readings.joint_velocities[2:],
-                        readings.wrench_force, tool_mass)
+                        readings.joint_positions[2:], rates[2:],
+                        readings.wrench_force, tool_mass, wheel_rates=rates[:2])
 
 
 def desired_q(reference, t):

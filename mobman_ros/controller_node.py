@@ -153,6 +153,7 @@ class ControllerNode(Node):
         self._state_writer = self.wire.rows_writer(state_layout, len(STATE_FIELDS))
         self._js_names = None
         self._js_index = None
+        self._wheel_index = None
         self.force_offset = None           # sensor offset removed by ~/tare (3, N), or None
         self._last_reading = None          # (q, raw sensor force) of the last cycle run
         self._marker_pub = None
@@ -338,6 +339,11 @@ class ControllerNode(Node):
             where = {n: i for i, n in enumerate(names)}
             missing = [n for n in self._arm_joints if n not in where]
             self._js_index = None if missing else [where[n] for n in self._arm_joints]
+            # The wheels' speeds feed the slip check (traction_control); without them
+            # in the message the law runs without it.
+            wheels = self.joints[:2]
+            self._wheel_index = [where[n] for n in wheels] if all(
+                n in where for n in wheels) else None
             self._js_missing = missing
             self._js_duplicates = sorted({n for n in names if names.count(n) > 1}) \
                 if len(where) != len(names) else []
@@ -387,8 +393,10 @@ class ControllerNode(Node):
                 if not math.isfinite(sum(used)) and \
                         not all(math.isfinite(v) for v in used):
                     raise MeasurementError('non-finite value in the state or the wrench')
+                wheels = self._wheel_index
                 meas = from_sensors(stamp_seconds(ns), pose, twist, arm_pos, arm_vel, force,
-                                    self.tool_mass)
+                                    self.tool_mass, wheel_rates=None if wheels is None else
+                                    (vel[wheels[0]], vel[wheels[1]]))
             except (MeasurementError, ArithmeticError) as exc:
                 reason, kind = str(exc), 'non_finite'
         if reason is None:

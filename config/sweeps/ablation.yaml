@@ -35,13 +35,17 @@ cases:
     set: [k_x=2.0, k_theta=3.0]
   - name: k_x 8, k_theta 12
     set: [k_x=8.0, k_theta=12.0]
-  # The start and the base loop (docs/theory.md, 17 and 18).
+  # The start, the base loop and traction (docs/theory.md, 17-19).
   - name: no start maneuver (before 17)
     set: [start_maneuver=false]
   - name: chained loop (before 18)
     set: [auto_pose_tracker=false]
   - name: neither (before 17 and 18)
     set: [start_maneuver=false, auto_pose_tracker=false]
+  - name: no traction control (before 19)
+    set: [traction_control=false]
+  - name: slip_threshold 0.1
+    set: [slip_threshold=0.1]
   - name: start_yaw_accel 2
     set: [start_yaw_accel=2.0]
   - name: start_accel 0.5

@@ -245,3 +245,30 @@ def test_a_disabled_dimension_is_neither_sampled_nor_applied(tmp_path):
     assert set(case['values']) == {'alpha'}
     assert 'desired.radius' not in case_overrides(env, case)['scenario']
     assert len(corner_cases(env)) == 3                       # the nominal and alpha's bounds
+
+
+def test_the_stress_envelope_is_the_standard_at_twice_its_disturbance_and_latency(standard):
+    """config/envelopes/stress.yaml loads and differs from standard.yaml in two ranges only."""
+    stress = load_envelope(os.path.join(ROOT, 'config', 'envelopes', 'stress.yaml'))
+    ours = {d.name: d for d in standard.dimensions}
+    for d in stress.dimensions:
+        base = ours[d.name]
+        if d.name in ('disturbance_amplitude', 'state_latency'):
+            assert (d.lo, d.hi) == (base.lo, 2.0 * base.hi)
+        else:
+            assert d == base
+
+
+def test_set_values_reach_every_case_before_its_dimensions():
+    """--set applies a controller value and a scenario value to every case; dimensions win."""
+    env = load_envelope(STANDARD, sets=['k_x=3.0', 'desired.tracker=chained',
+                                        'desired.force=12.0'])
+    case = lhs_cases(env, 1, 0)[0]
+    over = case_overrides(env, case)
+    assert over['controller']['k_x'] == 3.0
+    assert over['scenario']['desired.tracker'] == 'chained'
+    assert over['scenario']['desired.force'] == case['values']['force']   # the dimension's
+    scenario, config, _ = case_inputs(env, case)
+    assert config.k_x == 3.0 and scenario.desired['tracker'] == 'chained'
+    with pytest.raises(EnvelopeError, match='k_nope'):
+        load_envelope(STANDARD, sets=['k_nope=1.0'])

@@ -41,14 +41,16 @@ import pytest
 RTOL = 1e-9
 ATOL = 1e-9
 # The contact-loss mode, the lower bound on c_hat, the force filter, the
-# tool's inertia, the start maneuver and the pose tracker under auto came after
-# the frozen reference: they are off in every comparison here (test_law.py,
-# test_law_terms.py and test_start_maneuver.py test them).
+# tool's inertia, the start maneuver, the pose tracker under auto and the
+# traction limit came after the frozen reference: they are off in every
+# comparison here (test_law.py, test_law_terms.py, test_start_maneuver.py and
+# test_traction.py test them).
 AFTER_REFERENCE = {'contact_loss_mode': False, 'c_hat_min': 0.0, 'force_filter_cutoff': 0.0,
-                   'tool_inertia': False, 'start_maneuver': False, 'auto_pose_tracker': False}
+                   'tool_inertia': False, 'start_maneuver': False, 'auto_pose_tracker': False,
+                   'traction_control': False}
 SWITCHES = tuple(s.name for s in LAW_SCHEMA if s.type == 'bool'
                  and s.name not in ('contact_loss_mode', 'tool_inertia', 'start_maneuver',
-                                    'auto_pose_tracker'))
+                                    'auto_pose_tracker', 'traction_control'))
 STATES = ('eta', 'mu', 'vartheta', 'force_integral', 'c_hat', 'w_hat', 'omega_hat',
           'alpha_hat', 't_prev')
 TELEMETRY = ('e', 'e_arm', 'eta', 'force', 'force_error', 'w_hat', 'c_hat', 'omega_hat',

@@ -532,9 +532,12 @@ def test_reset_restores_the_initial_state():
     meas = _measurements(100)
     fresh = [law.step(m).tobytes() for m in meas]
     # every state has moved (the force integral is off in the paper variant; the
-    # polynomial surface's W_hat is None on the paper's paraboloid)
+    # polynomial surface's W_hat is None on the paper's paraboloid; the traction
+    # factor needs wheel speeds, which these measurements do not carry:
+    # test_traction.py resets it)
     assert set(_states_equal(law.state, LawState.initial(cfg))) == {
-        f.name for f in dataclasses.fields(LawState)} - {'force_integral', 'w_general'}
+        f.name for f in dataclasses.fields(LawState)} - {'force_integral', 'w_general',
+                                                         'traction'}
     law.reset()
     assert _states_equal(law.state, LawState.initial(cfg)) == []
     assert _states_equal(law.state, ForceMotionLaw(cfg, G, REF, 1e-3).state) == []
