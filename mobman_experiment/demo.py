@@ -259,7 +259,8 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
 
     bag: a new folder to record every topic of the run into (a rosbag2 MCAP
     bag, :class:`mobman_ros.bag_recorder.BagRecorder`); the info's
-    ``bag_counts`` then holds the messages written per (topic, type).
+    ``bag_counts`` then holds the messages written per (topic, type), and
+    ``bag_lost`` those that never reached the recorder (BagRecorder.lost).
     exits: a dict that gets the nodes' exit statuses once they are stopped.
     stop_requested(): true to end the run early (:class:`Interrupted` is
     raised, after the nodes are stopped and the bag closed).
@@ -358,12 +359,14 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
             f.close()
         task_dir.cleanup()
         bag_counts = bagged[0].close() if bagged else None
+        bag_lost = bagged[0].lost() if bagged else None
     if progress:
         sys.stderr.write('\n')
     info = {'steps_requested': steps, 'wall_seconds': run['wall_seconds'],
             'lockstep_rate_hz': recorder.rate()}
     if bag_counts is not None:
         info['bag_counts'] = bag_counts
+        info['bag_lost'] = bag_lost
     return recorder, info
 
 
@@ -513,7 +516,11 @@ def main(argv=None):
     m['steps_unanswered'] = steps - counts['rows']     # states lost (faults) or refused
     if bag is not None:
         m['bag'] = {'path': bag, 'messages': sum(info['bag_counts'].values()),
-                    'topics': {t: n for (t, _), n in sorted(info['bag_counts'].items())}}
+                    'topics': {t: n for (t, _), n in sorted(info['bag_counts'].items())},
+                    'lost': {t: n for (t, _), n in info['bag_lost'].items()}}
+        for (topic, _), n in info['bag_lost'].items():
+            print(f'mobman-demo: the bag misses {n} messages of {topic} (the recorder '
+                  'did not receive them)', file=sys.stderr)
     write_json(m, os.path.join(args.out, 'metrics.json'))
     rec.save_csv(os.path.join(args.out, 'timeseries.csv'))
     if not args.no_figures:

@@ -24,15 +24,21 @@ attaches one to its observer node; :class:`RecorderNode` is the same
 recorder as a node of its own (``ros2 run mobman recorder --ros-args -p
 out:=DIR``; ``bag:=DIR`` of the launch file starts it).
 
-Nothing is lost on the recorder's side: every subscription is reliable (best
-effort only where a publisher offers no more) with a deep queue, and
-transient-local where every publisher is, so a late recorder still gets what
-those kept. The package's own topics (:data:`KNOWN_TOPICS`) are subscribed
-at once, before their publishers exist, so the first message of each is
-recorded too; any other topic is found by a scan of the graph every
-``discovery_period`` s. No executor runs a callback per message: the owner
-calls :meth:`BagRecorder.take_pending` every 10 ms or so, which takes all
-that waits, several messages per call.
+Nothing is lost on the recorder's side, and what would be is counted. The
+loop's per-step topics (:data:`BEST_EFFORT_TOPICS`: ``/clock``, the
+simulator's sensors and the effort commands) are subscribed best effort, so
+that recording them costs their publishers next to nothing; every other
+subscription is reliable (best effort only where a publisher offers no more)
+with a deep queue, and transient-local where every publisher is, so a late
+recorder still gets what those kept. Every message taken carries its
+writer's sequence number: on a topic with one writer, a number skipped is a
+message lost, counted in :meth:`BagRecorder.lost` and written into
+metadata.yaml (``custom_data``, ``messages_lost``). The package's own topics
+(:data:`KNOWN_TOPICS`) are subscribed at once, before their publishers
+exist, so the first message of each is recorded too; any other topic is
+found by a scan of the graph every ``discovery_period`` s. No executor runs
+a callback per message: the owner calls :meth:`BagRecorder.take_pending`
+every 10 ms or so, which takes all that waits, several messages per call.
 """
 
 import importlib
@@ -69,6 +75,15 @@ KNOWN_TOPICS = {
     '/rosout': ('rcl_interfaces/msg/Log', DurabilityPolicy.TRANSIENT_LOCAL),
     '/parameter_events': ('rcl_interfaces/msg/ParameterEvent', DurabilityPolicy.VOLATILE),
 }
+
+#: The loop's per-step topics, recorded best effort: a reliable reader makes
+#: each of their publications cost the publisher more (the simulator and the
+#: controller wait for each other on these), a best-effort one hardly anything.
+#: A message a best-effort reader misses is not sent again: the writers'
+#: sequence numbers show it (BagRecorder.lost), and test/ros/test_bag.py
+#: checks that none is missing.
+BEST_EFFORT_TOPICS = frozenset(('/clock', '/sim/joint_states', '/sim/odom', '/sim/wrench',
+                                '/sim/effort_commands'))
 
 
 class BagError(ValueError):
@@ -107,17 +122,18 @@ def offered_qos(profile):
                bool(profile.avoid_ros_namespace_conventions))
 
 
-def recording_qos(publishers, durability=None):
+def recording_qos(publishers, durability=None, best_effort=False):
     """
     Return the QoS that records everything the publishers send.
 
     Reliable unless a publisher is best effort (a reliable reader would not
-    match it), transient-local only if every publisher is (else volatile, which
-    matches both), keep-last DEPTH. durability: imposed (a topic subscribed
-    before its publishers exist).
+    match it) or best_effort is asked, transient-local only if every
+    publisher is (else volatile, which matches both), keep-last DEPTH.
+    durability: imposed (a topic subscribed before its publishers exist).
     """
     profiles = [p.qos_profile for p in publishers]
-    reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
+    reliable = not best_effort and all(p.reliability == ReliabilityPolicy.RELIABLE
+                                       for p in profiles)
     if durability is None:
         durability = DurabilityPolicy.VOLATILE
         if profiles and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles):
@@ -181,11 +197,58 @@ class BagWriter:
         self._writer.write(conn, stamp_ns, data)
         self.counts[(conn.topic, conn.msgtype)] += 1
 
+    def set_custom_data(self, key, value):
+        """Set one more custom_data entry of metadata.yaml (before close)."""
+        self._writer.set_custom_data(str(key), str(value))
+
     def close(self):
         """Write the summary and metadata.yaml (once)."""
         if self._open:
             self._open = False
             self._writer.close()
+
+
+class SequenceCheck:
+    """
+    Messages lost, counted from their writers' sequence numbers (1, 2, 3, ... per writer).
+
+    :meth:`note` gets the number of each message of a topic in the order
+    taken (a subscription's queue keeps its writer's order): a number
+    skipped between two noted ones is a message that never arrived. Only a
+    topic with one writer can be checked so: once a number goes back (a
+    second writer, or a new one), the topic is *shared* and left out of
+    :meth:`lost`.
+    """
+
+    def __init__(self):
+        """Start with no topic seen."""
+        self.first = {}                   # key -> number of its first message noted
+        self.last = {}                    # key -> highest number noted
+        self.skipped = {}                 # key -> numbers skipped
+        self.shared = set()
+
+    def note(self, key, number):
+        """Note a message of key numbered number (None or 0: no number, ignored)."""
+        if not number:
+            return
+        last = self.last.get(key)
+        if last is None:
+            self.first[key] = number
+            self.skipped[key] = 0
+        elif number > last + 1:
+            self.skipped[key] += number - last - 1
+        elif number <= last:
+            self.shared.add(key)
+            return
+        self.last[key] = number
+
+    def checked(self):
+        """Return the keys followed from one writer (those lost() speaks for)."""
+        return sorted(k for k in self.last if k not in self.shared)
+
+    def lost(self):
+        """Return {key: messages lost} of the checked keys where any were."""
+        return {k: self.skipped[k] for k in self.checked() if self.skipped[k]}
 
 
 class BagRecorder:
@@ -216,9 +279,11 @@ class BagRecorder:
         self.subscribed = {}              # (topic, type) -> subscription
         self.skipped = set()
         self.messages = 0
+        self.sequences = SequenceCheck()
         for topic, (type_name, durability) in KNOWN_TOPICS.items():
             if self._wanted(topic):
-                self._subscribe(topic, type_name, recording_qos((), durability))
+                self._subscribe(topic, type_name, recording_qos(
+                    (), durability, best_effort=topic in BEST_EFFORT_TOPICS))
 
     def _wanted(self, topic):
         return self.topics is None or topic in self.topics
@@ -278,6 +343,7 @@ class BagRecorder:
         as rosbag2 stamps them.
         """
         got = []
+        note = self.sequences.note
         for key, sub in list(self.subscribed.items()):
             try:
                 with sub.handle:
@@ -288,6 +354,7 @@ class BagRecorder:
                         data, info = taken
                         got.append((info.get('received_timestamp') or time.time_ns(), key,
                                     data))
+                        note(key, info.get('publication_sequence_number'))
             except Exception:    # noqa: B902 - a subscription or context already gone
                 continue
         got.sort(key=_first)
@@ -297,10 +364,19 @@ class BagRecorder:
         self.messages += len(got)
         return len(got)
 
+    def lost(self):
+        """Return {(topic, type): messages lost} where any were (:class:`SequenceCheck`)."""
+        return self.sequences.lost()
+
     def close(self):
         """Take what is waiting, destroy the subscriptions, write the bag's index and metadata."""
         if self.node.context.ok():
             self.take_pending()
+        # what the writers' sequence numbers say, in metadata.yaml for any reader
+        self.writer.set_custom_data('messages_lost', '; '.join(
+            f'{topic} {n}' for (topic, _), n in self.lost().items()) or 'none')
+        self.writer.set_custom_data('messages_lost_checked_on', ' '.join(
+            topic for topic, _ in self.sequences.checked()) or 'none')
         try:
             self._takes.destroy_node()
         except Exception:        # noqa: B902 - shutting down: the context may be gone
@@ -362,6 +438,9 @@ class RecorderNode(Node):
             self.get_logger().info(
                 f'bag {recorder.writer.path}: {sum(counts.values())} messages on '
                 f'{len(counts)} topics')
+            for (topic, _), n in recorder.lost().items():
+                self.get_logger().warning(f'bag: {n} messages of {topic} were lost '
+                                          '(skipped in the sequence numbers of its writer)')
         return super().destroy_node()
 
 

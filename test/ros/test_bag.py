@@ -33,6 +33,8 @@ import time
 from mobman_experiment.demo import prepare_bag_folder
 from mobman_experiment.demo import run_over_ros
 from mobman_experiment.inputs import InputError
+from mobman_ros.bag_recorder import BEST_EFFORT_TOPICS
+from mobman_ros.bag_recorder import SequenceCheck
 from mobman_ros.graph import CLOCK_PERIOD
 from mobman_sim.share import package_file
 import pytest
@@ -134,6 +136,40 @@ def test_every_step_of_the_loop_is_in_the_bag(bagged_run):
     period = round(CLOCK_PERIOD * 1e9)
     assert clock == [k * period for k in range(len(clock))]
     assert clock[-1] >= stamps['/sim/odom'][-1] - period
+
+
+def test_no_writer_skipped_a_sequence_number(bagged_run):
+    """
+    The loop's topics, recorded best effort: their writers' numbers say none was lost.
+
+    Each of them has one writer, whose sequence numbers (1, 2, 3, ...) the
+    recorder follows; metadata.yaml says which topics it checked and that no
+    number was skipped. With the stamps above, this is two independent
+    counts of the same thing, the second covering the effort commands too
+    (whose count alone may be one short at the stop).
+    """
+    _, info, (meta, topics, _), _ = bagged_run
+    assert info['bag_lost'] == {}
+    custom = meta['custom_data']
+    assert custom['messages_lost'] == 'none'
+    checked = set(custom['messages_lost_checked_on'].split())
+    assert BEST_EFFORT_TOPICS <= checked
+    assert BEST_EFFORT_TOPICS <= topics.keys()
+
+
+def test_sequence_check_counts_the_numbers_skipped():
+    """One writer: each number skipped is a message lost; two writers: not checked."""
+    check = SequenceCheck()
+    for n in (3, 4, 5, 8, 9, 12):
+        check.note('a', n)
+    for n in (1, 2, 1, 3):            # a second writer starting over
+        check.note('b', n)
+    for n in (1, 2, 3):
+        check.note('c', n)
+    check.note('c', None)             # no number: ignored
+    assert check.lost() == {'a': 4}
+    assert check.checked() == ['a', 'c']
+    assert check.first == {'a': 3, 'b': 1, 'c': 1}
 
 
 def test_the_bag_holds_exactly_the_rows_the_observer_got(bagged_run):
