@@ -134,6 +134,8 @@ controller:
     robot.arm_base_height: 0.55
     # force sensor origin to the tip point along the stroke (m)
     robot.tool_length: 0.1
+    # theta3 travel: the prismatic joint moves in [0, stroke] (m)
+    robot.stroke: 0.3
     # mass of the tool beyond the force sensor (kg): its weight is taken out of the reading
     robot.tool_mass: 0.05
     # the desired path of the axle centre (docs/tasks.md: which desired.* keys each kind reads)
@@ -190,6 +192,14 @@ controller:
     surface.center_y: 0.0
     # polynomial: its terms, out of x2 y2 xy x y in (x - center_x, y - center_y), each with an unknown coefficient
     surface.terms: 'x2 y2'
+    # the whole robot (kg), for the traction check
+    plant.mass: 7.05
+    # height of the robot's centre of mass (m), for the tipping check
+    plant.com_height: 0.7129432624113475
+    # the lowest wheel-ground friction coefficient expected, for the traction check
+    plant.friction: 1.0
+    # what the prismatic joint carries: link 3 and the tool (kg)
+    plant.stroke_mass: 0.55
     # the control period dt (s) the law assumes for its first step; later steps use the measured time between states (at most 10 dt)
     control_period: 0.001
     # joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: commands are published in this order, joint states are matched by these names
@@ -200,6 +210,8 @@ controller:
     odom_frame: 'odom'
     # child_frame_id odometry must carry (the axle-centre frame its twist is given in)
     base_frame: 'base_link'
+    # check the task at start and on every ~/reference with plant.* (traction, tipping, the stroke's force); an infeasible task is refused: zero efforts, diagnostics ERROR
+    plant.check: true
     # a paired state older than this (s, node clock) is refused; with none for this long, zero efforts are published
     state_timeout: 0.1
     # publish ~/state (tracking errors and estimates) every cycle

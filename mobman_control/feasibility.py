@@ -29,8 +29,11 @@ robot, whatever the controller. Each check returns a reason when it does not:
   over the height of the centre of mass (the base tips over a wheel).
 
 The surface enters as a height function z(x, y) (the true one, where a
-harness knows it; a nominal one otherwise). The harness that knows the
-plant fills a :class:`Plant`; the paths and kinematics are the law's.
+harness knows it; a nominal one otherwise; none leaves the stroke check
+out). The harness that knows the plant fills a :class:`Plant`; the
+controller node fills it from its ``plant.*`` parameters
+(law_setup.plant_of_values), with its own effort limit on the stroke; the
+paths and kinematics are the law's.
 """
 
 from dataclasses import dataclass
@@ -84,9 +87,15 @@ def stroke_needed(path, geometry, theta1, theta2, height, samples=400):
 
 
 def reasons(path, geometry, theta1, theta2, force, height, plant, samples=400):
-    """Return the list of reasons the task cannot be done (empty: feasible)."""
+    """
+    Return the list of reasons the task cannot be done (empty: feasible).
+
+    height None (a controller that does not know the surface's height)
+    leaves the stroke check out.
+    """
     out = []
-    lo, hi = stroke_needed(path, geometry, theta1, theta2, height, samples)
+    lo, hi = (plant.margin, plant.margin) if height is None else stroke_needed(
+        path, geometry, theta1, theta2, height, samples)
     if lo < plant.margin or hi > plant.stroke - plant.margin:
         out.append(f'stroke: the tip meets the surface with theta3 from {lo:.3f} to '
                    f'{hi:.3f} m along the path; the arm has [0, {plant.stroke:g}] m '

@@ -30,6 +30,8 @@ the simulator is built from.
 import math
 import re
 
+from .feasibility import Plant
+from .feasibility import reasons
 from .kinematics import Geometry
 from .params import check_value
 from .params import ConfigError
@@ -42,12 +44,13 @@ from .paths import ramped_in
 from .paths import Waypoints
 from .reference import choose_tracker
 from .reference import Reference
+from .reference import task_path
 from .reference import TaskError
 from .surface_models import surface_model
 
 #: Controller parameter -> (scenario section, field), as the scenario file names them.
 ROBOT = ('wheel_radius', 'half_axle', 'arm_offset', 'l1', 'l2', 'arm_base_height',
-         'tool_length', 'tool_mass')
+         'tool_length', 'tool_mass', 'stroke')
 #: The task's entries of the schema (desired.*, surface.*; the live ramp of lambda_d is
 #: the node's, not the task's).
 _TASK = {s.name: s for s in TASK_SCHEMA if s.name.startswith(('desired.', 'surface.'))
@@ -92,7 +95,43 @@ def controller_values(scenario):
     values['surface.terms'] = str(getattr(surface, 'terms', _TASK['surface.terms'].default))
     values.update({f'surface.{k}': float(getattr(surface, k)) for k in SURFACE})
     values['control_period'] = float(scenario.dt)
+    values.update(plant_values(scenario.robot))
     return values
+
+
+def plant_values(robot):
+    """
+    Return the plant.* values of a scenario's robot: mass, COM height, friction, stroke mass.
+
+    The COM sums the platform at its wheel radius, link 1 at its middle,
+    link 2 at the column's top and link 3 with the tool halfway down the
+    arm's reach; PyBullet's friction is the product of wheel and ground's.
+    """
+    r = robot
+    reach = 2.0 * r.l2 + 0.5 * r.stroke + r.tool_length
+    parts = ((r.platform_mass, r.wheel_radius),
+             (r.link1_mass, r.arm_base_height + r.l1),
+             (r.link2_mass, r.arm_base_height + 2.0 * r.l1),
+             (r.link3_mass + r.tool_mass, r.arm_base_height + 2.0 * r.l1 - 0.5 * reach))
+    mass = sum(m for m, _ in parts)
+    return {'plant.mass': float(mass),
+            'plant.com_height': float(sum(m * z for m, z in parts) / mass),
+            'plant.friction': float(r.wheel_friction * r.ground_friction),
+            'plant.stroke_mass': float(r.link3_mass + r.tool_mass)}
+
+
+def plant_of_values(values, joint3_limit):
+    """Return the feasibility Plant of the controller's values, with its stroke effort limit."""
+    return Plant(stroke=values['robot.stroke'], mass=values['plant.mass'],
+                 friction=values['plant.friction'], joint3_limit=joint3_limit,
+                 stroke_mass=values['plant.stroke_mass'],
+                 com_height=values['plant.com_height'])
+
+
+def task_reasons(values, geometry, reference, joint3_limit):
+    """Return why the controller cannot do its task (traction, tipping, force; no stroke)."""
+    return reasons(task_path(reference.path), geometry, reference.theta1, reference.theta2,
+                   reference.force, None, plant_of_values(values, joint3_limit))
 
 
 def ramp(current, target, rate, h):
@@ -192,4 +231,5 @@ def law_setup(scenario):
 
 
 __all__ = ['ConfigError', 'PathError', 'TaskError', 'controller_values', 'desired_values',
-           'law_from_values', 'law_setup', 'path_from_poses', 'path_of', 'ramp']
+           'law_from_values', 'law_setup', 'path_from_poses', 'path_of', 'plant_of_values',
+           'plant_values', 'ramp', 'task_reasons']

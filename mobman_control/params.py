@@ -272,6 +272,8 @@ TASK_SCHEMA = (
           'height of the theta1 joint above the ground (m)', 1e-6, 100.0),
     _node('controller', 'robot.tool_length', 'double', 0.1,
           'force sensor origin to the tip point along the stroke (m)', 1e-6, 100.0),
+    _node('controller', 'robot.stroke', 'double', 0.3,
+          'theta3 travel: the prismatic joint moves in [0, stroke] (m)', 1e-6, 100.0),
     _node('controller', 'robot.tool_mass', 'double', 0.05,
           'mass of the tool beyond the force sensor (kg): its weight is taken out of the '
           'reading', 0.0, 100.0),
@@ -337,6 +339,17 @@ TASK_SCHEMA = (
     _node('controller', 'surface.terms', 'string', 'x2 y2',
           'polynomial: its terms, out of x2 y2 xy x y in (x - center_x, y - center_y), each '
           'with an unknown coefficient'),
+    # What the feasibility check needs of the robot beyond its lengths
+    # (mobman_control.feasibility): the node checks its task with them at start.
+    _node('controller', 'plant.mass', 'double', 7.05,
+          'the whole robot (kg), for the traction check', 1e-6, 1e5),
+    _node('controller', 'plant.com_height', 'double', 0.7129432624113475,
+          "height of the robot's centre of mass (m), for the tipping check", 0.0, 100.0),
+    _node('controller', 'plant.friction', 'double', 1.0,
+          'the lowest wheel-ground friction coefficient expected, for the traction check',
+          1e-6, 100.0),
+    _node('controller', 'plant.stroke_mass', 'double', 0.55,
+          'what the prismatic joint carries: link 3 and the tool (kg)', 0.0, 1e4),
     _node('controller', 'control_period', 'double', 0.001,
           'the control period dt (s) the law assumes for its first step; later steps '
           'use the measured time between states (at most 10 dt)', 1e-5, 0.1),
@@ -364,6 +377,10 @@ NODE_SCHEMA = (
           'frame_id odometry must carry (the frame of the desired path)'),
     _node('controller', 'base_frame', 'string', 'base_link',
           'child_frame_id odometry must carry (the axle-centre frame its twist is given in)'),
+    _node('controller', 'plant.check', 'bool', True,
+          'check the task at start and on every ~/reference with plant.* (traction, '
+          "tipping, the stroke's force); an infeasible task is refused: zero efforts, "
+          'diagnostics ERROR'),
     _node('controller', 'state_timeout', 'double', 0.1,
           'a paired state older than this (s, node clock) is refused; with none for this '
           'long, zero efforts are published', 0.001, 10.0, live=True),

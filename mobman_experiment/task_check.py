@@ -20,25 +20,17 @@ the check's Plant and height; the envelope counts a refused case as
 ``infeasible``, and mobman-experiment warns before it runs one.
 """
 
-from mobman_control.feasibility import Plant
 from mobman_control.feasibility import reasons
 from mobman_control.law_setup import law_setup
+from mobman_control.law_setup import plant_of_values
+from mobman_control.law_setup import plant_values
 from mobman_sim.surface import Surface
 
 
 def plant_of(scenario):
     """Return the Plant of a scenario's robot: masses, friction, limits, stroke, COM height."""
-    r = scenario.robot
-    reach = 2.0 * r.l2 + 0.5 * r.stroke + r.tool_length
-    parts = ((r.platform_mass, r.wheel_radius),
-             (r.link1_mass, r.arm_base_height + r.l1),
-             (r.link2_mass, r.arm_base_height + 2.0 * r.l1),
-             (r.link3_mass + r.tool_mass, r.arm_base_height + 2.0 * r.l1 - 0.5 * reach))
-    mass = sum(m for m, _ in parts)
-    return Plant(stroke=r.stroke, mass=mass, friction=r.wheel_friction * r.ground_friction,
-                 joint3_limit=scenario.effort_limits.joint3,
-                 stroke_mass=r.link3_mass + r.tool_mass,
-                 com_height=sum(m * z for m, z in parts) / mass)
+    values = dict(plant_values(scenario.robot), **{'robot.stroke': scenario.robot.stroke})
+    return plant_of_values(values, scenario.effort_limits.joint3)
 
 
 def scenario_reasons(scenario):

@@ -48,6 +48,7 @@ from mobman_control.kinematics import tip_position
 from mobman_control.law_setup import law_from_values
 from mobman_control.law_setup import path_from_poses
 from mobman_control.law_setup import ramp
+from mobman_control.law_setup import task_reasons
 from mobman_control.measurement import from_sensors
 from mobman_control.measurement import MeasurementError
 from mobman_control.measurement import sensor_reading_at_rest
@@ -110,6 +111,11 @@ class ControllerNode(Node):
         except ConfigError as exc:
             raise ValueError(str(exc)) from None
         self._task = values                 # desired.*: the limits a ~/reference is timed by
+        # The feasibility check (plant.*): an infeasible task is not driven.
+        self._infeasible = self._task_reasons(self.reference)
+        if self._infeasible:
+            self.get_logger().error('task infeasible, the robot will not be driven: '
+                                    + '; '.join(self._infeasible))
         self.joints = values['joints']
         self._arm_joints = self.joints[2:]
         self.sensor_frame = values['sensor_frame']
@@ -172,7 +178,7 @@ class ControllerNode(Node):
         self.refused = {'stale': 0, 'non_finite': 0, 'missing_joint': 0,
                         'wrong_frame': 0, 'timeout': 0, 'future': 0, 'out_of_order': 0,
                         'bad_length': 0, 'duplicate_joint': 0, 'implausible': 0,
-                        'law_fault': 0, 'reference': 0}
+                        'law_fault': 0, 'reference': 0, 'infeasible': 0}
         self.last_tau = list(self._zeros)
         self._last_ns = None               # the last stamp answered (each is answered once)
         self._law_ns = None                # the last stamp the law ran on
@@ -235,6 +241,7 @@ class ControllerNode(Node):
             self.get_logger().warning(f'reference refused, the current path kept: {exc}')
             return
         self.law.reference = ref = replace(self.law.reference, path=path, tracker=tracker)
+        self._infeasible = []             # checked in _reference_of: this task is feasible
         loop = 'unicycle' if ref.pose_tracked(self.law.config.auto_pose_tracker) else tracker
         self.get_logger().info(
             f'reference accepted: {len(msg.poses)} poses, {path.duration - path.t0:.2f} s '
@@ -279,8 +286,18 @@ class ControllerNode(Node):
         path = path_from_poses(points, (q[0], q[1]), max(now, stamp), self._task)
         config = self.law.config
         check_reachable(path, config.speed_max, config.lateral_accel_max, 'reference')
+        why = self._task_reasons(replace(self.law.reference, path=path))
+        if why:
+            raise ValueError('reference: infeasible: ' + '; '.join(why))
         return path, choose_tracker(self._task['desired.tracker'], path,
                                     self._task['desired.tracker_min_yaw_rate'])
+
+    def _task_reasons(self, reference):
+        """Return why the robot cannot do this task (plant.* and the law's limits), or []."""
+        if not self._task['plant.check']:
+            return []
+        return task_reasons(self._task, self.geometry, reference,
+                            self._live.config.effort_limits[4])
 
     # -- input ---------------------------------------------------------------
     # Each topic gives the synchroniser the values the cycle uses: joint states
@@ -403,7 +420,11 @@ class ControllerNode(Node):
             self._ramp_force(ns)
             self._law_ns = ns
             self._last_reading = (meas.q, meas.q_dot, wrench[1])
-            tau, reason, kind = self._run_law(meas)
+            if self._infeasible:
+                tau, kind = None, 'infeasible'
+                reason = 'task infeasible, zero efforts: ' + '; '.join(self._infeasible)
+            else:
+                tau, reason, kind = self._run_law(meas)
         if reason is not None:
             self.refused[kind] += 1
             self._publish_command(self._zeros)

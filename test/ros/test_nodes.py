@@ -677,3 +677,31 @@ def test_lambda_d_changes_live_at_its_ramp(controller_graph, readings):
     (res,) = set_parameters(executor, probe, '/controller', {'desired.force': -1.0})
     assert not res.successful                          # out of range: refused, kept
     assert controller.law.reference.force == 14.0
+
+
+def test_an_infeasible_task_is_not_driven_and_says_why(readings):
+    """lambda_d 40 N needs more of the stroke than its 30 N limit: zero efforts, ERROR, reason."""
+    with ros_context(domain_id(11)) as context:
+        args = ['--ros-args', '-r', 'joint_states:=/probe/joint_states',
+                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench']
+        params = [Parameter('use_sim_time', value=True), Parameter('desired.force', value=40.0)]
+        controller = ControllerNode(context=context, cli_args=args, parameter_overrides=params)
+        probe = Probe(context, parameter_overrides=params[:1])
+        set_graph_time(controller, probe, GRAPH_START_NS)
+        assert controller._infeasible and controller._infeasible[0].startswith('force:')
+        with executor_with(context, controller, probe) as executor:
+            assert spin_until(executor, connected(probe.js_pub, probe.odom_pub,
+                                                  probe.wrench_pub)), 'no discovery'
+            assert spin_until(executor, lambda: controller._cmd_pub.get_subscription_count())
+            tau = send_and_wait(executor, probe, readings)
+            assert tau == [0.0] * 5
+            assert controller.refused['infeasible'] == 1 and controller.cycles == 0
+            level, message = controller.status
+            assert level == DiagnosticStatus.ERROR
+            assert 'task infeasible' in message and '30 N' in message
+    # The same task with the check off is driven.
+    with ros_context(domain_id(11)) as context:
+        params = [Parameter('desired.force', value=40.0), Parameter('plant.check', value=False)]
+        controller = ControllerNode(context=context, parameter_overrides=params)
+        assert controller._infeasible == []
+        controller.destroy_node()

@@ -24,13 +24,13 @@ from mobman_sim.scenario import paper_scenario_path
 import pytest
 
 TASK = tuple(s for s in node_schema('controller')
-             if (s.name.startswith(('robot.', 'desired.', 'surface.'))
+             if (s.name.startswith(('robot.', 'desired.', 'surface.', 'plant.'))
                  or s.name == 'control_period')
-             and s.name != 'desired.force_ramp')
+             and s.name not in ('desired.force_ramp', 'plant.check'))
 
 
 def test_every_task_value_is_a_controller_parameter():
-    """robot.*, desired.*, surface.* and control_period: entries named as in a scenario."""
+    """robot.*, desired.*, surface.*, plant.* and control_period: from a scenario's keys."""
     paper = controller_values(load_scenario(paper_scenario_path()))
     assert {s.name for s in TASK} == set(paper)
     assert all(s.scope == 'controller' for s in TASK)
