@@ -39,7 +39,6 @@ is S^T rnea(q, S u, S a + S_dot u). Pinocchio is imported only when this
 module's law is built.
 """
 
-from dataclasses import replace
 import math
 
 import numpy as np
@@ -51,7 +50,7 @@ from .law_terms import (chained_errors, clip, control_efforts, estimated_constra
                         pose_tracking, saturate, tool_inertia)
 from .measurement import MeasurementError
 from .params import ConfigError, JOINTS
-from .reference import task_path
+from .reference import unplanned
 
 
 def _pinocchio():
@@ -220,7 +219,7 @@ class ComputedTorqueLaw:
         self.state.arrays[9:14] = 0.0                          # c_hat
         self.state.arrays[14:16] = self.w                      # W_hat: the true surface
         self.telemetry = Telemetry()
-        self.reference = replace(self.reference, path=task_path(self.reference.path))
+        self.reference = unplanned(self.reference)
 
     @property
     def eta(self):

@@ -24,7 +24,7 @@ previous step) and advances them by the measured control period in
 parameter is used anywhere.
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 import math
 from operator import attrgetter
 import struct
@@ -43,7 +43,7 @@ from .params import Config
 from .reference import entered
 from .reference import Reference
 from .reference import start_limits
-from .reference import task_path
+from .reference import unplanned
 from .surface_models import rate_from_force_general
 from .traction import traction_scale
 from .traction import wheel_slip
@@ -203,7 +203,7 @@ class ForceMotionLaw:
     def reset(self):
         """Set every integrator and estimate to its initial value."""
         self.state = LawState.initial(self._config, self._reference.surface)
-        self._reference = replace(self._reference, path=task_path(self._reference.path))
+        self._reference = unplanned(self._reference)
         self.telemetry = Telemetry()
         # Telemetry arrays are views of one buffer, rewritten in place each step.
         self._tel_buf = buf = np.zeros(32)

@@ -142,6 +142,11 @@ def task_path(path):
     return path.task if isinstance(path, StartManeuver) else path
 
 
+def unplanned(reference):
+    """Return reference as it was given: no start maneuver, no pose tracker for it."""
+    return replace(reference, path=task_path(reference.path), start_until=-math.inf)
+
+
 def start_limits(config):
     """Return the StartLimits of a Config (or any object with its start_* attributes)."""
     return StartLimits(config.start_speed, config.start_accel, config.start_yaw_rate,

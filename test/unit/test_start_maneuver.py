@@ -210,7 +210,7 @@ def test_the_law_plans_at_its_first_step_and_forgets_on_reset(law):
     ctrl.step(measurement(q, q_dot, 0.001))
     assert ctrl.reference.path is path                    # planned once
     ctrl.reset()
-    assert ctrl.reference.path is task.path
+    assert ctrl.reference.path is task.path and ctrl.reference.start_until == -math.inf
 
 
 def test_the_switch_off_tracks_the_path_as_given():
