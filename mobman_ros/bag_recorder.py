@@ -216,8 +216,8 @@ class SequenceCheck:
     taken (a subscription's queue keeps its writer's order): a number
     skipped between two noted ones is a message that never arrived. Only a
     topic with one writer can be checked so: once a number goes back (a
-    second writer, or a new one), the topic is *shared* and left out of
-    :meth:`lost`.
+    second writer, or a new one) or the recorder sees a second writer
+    matched, the topic is *shared* and left out of :meth:`lost`.
     """
 
     def __init__(self):
@@ -345,6 +345,7 @@ class BagRecorder:
         got = []
         note = self.sequences.note
         for key, sub in list(self.subscribed.items()):
+            before = len(got)
             try:
                 with sub.handle:
                     while True:
@@ -355,6 +356,8 @@ class BagRecorder:
                         got.append((info.get('received_timestamp') or time.time_ns(), key,
                                     data))
                         note(key, info.get('publication_sequence_number'))
+                if len(got) > before and sub.get_publisher_count() > 1:
+                    self.sequences.shared.add(key)    # two writers' numbers: not checked
             except Exception:    # noqa: B902 - a subscription or context already gone
                 continue
         got.sort(key=_first)
