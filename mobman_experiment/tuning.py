@@ -21,11 +21,12 @@ number of samples and a seed, and groups of variants, each a list of
 ``--set`` values. Every variant runs the same seeded Latin-hypercube cases of
 the envelope (mobman_experiment.envelope.run_envelope, no corners), the
 default once for all groups. It writes ``DIR/tuning.json`` (every variant's
-counts and medians), ``DIR/tuning.md`` (one table) and one figure per group,
-``DIR/tuning_<group>.png``: the pass rate, the cases that diverged or tipped,
-and the median position, force and transient errors of the feasible cases,
-variant by variant. A benchmark-sized command (a few hundred closed-loop
-runs), not a test.
+counts and medians), ``DIR/tuning.md`` (one table), one figure per group,
+``DIR/tuning_<group>.png`` (the pass rate, the cases that diverged or
+tipped, the median position and force errors of the feasible cases and
+their mean time out of contact, variant by variant), and each variant's envelope outputs in
+``DIR/runs/<group>/<variant>/``. A benchmark-sized command (a few hundred
+closed-loop runs), not a test.
 """
 
 import argparse
@@ -44,10 +45,11 @@ from .envelope import run_envelope
 from .inputs import InputError
 from .inputs import usage_error
 
-#: What a variant reports: (label, key in a result's metrics, unit).
-MEDIANS = (('position RMS', 'rms_position_error_m', 'm'),
-           ('true force RMS', 'rms_force_error_true_n', 'N'),
-           ('largest position error', 'max_position_error_m', 'm'))
+#: What a variant reports over its feasible cases: (statistic, label, key in a result's
+#: metrics, unit).
+MEDIANS = (('median', 'position RMS', 'rms_position_error_m', 'm'),
+           ('median', 'true force RMS', 'rms_force_error_true_n', 'N'),
+           ('mean', 'time out of contact', 'contact_lost_true_s', 's'))
 
 
 class StudyError(InputError):
@@ -95,9 +97,10 @@ def variant_summary(doc):
     feasible = [r for r in doc['results'] if r['class'] != 'infeasible']
     out = {k: doc[k] for k in ('cases', 'passed', 'failed', 'diverged', 'tipped',
                                'infeasible', 'pass_rate')}
-    for _, key, _ in MEDIANS:
+    for stat, _, key, _ in MEDIANS:
         values = [r['metrics'][key] for r in feasible if r['metrics'].get(key) is not None]
-        out[key] = statistics.median(values) if values else None
+        of = statistics.median if stat == 'median' else statistics.fmean
+        out[key] = of(values) if values else None
     return out
 
 
@@ -106,10 +109,10 @@ def run_study(study, out, jobs=2, progress=True):
     os.makedirs(out, exist_ok=True)
     done = {}
 
-    def run(variant):
+    def run(group, variant):
         key = tuple(variant['set'])
         if key not in done:
-            folder = os.path.join(out, 'runs', slug(variant['name']) or 'default')
+            folder = os.path.join(out, 'runs', slug(group), slug(variant['name']) or 'default')
             if progress:
                 print(f'tuning: {variant["name"]} ({study["samples"]} cases)', file=sys.stderr)
             run_envelope(study['envelope'], folder, study['samples'], seed=study['seed'],
@@ -119,7 +122,7 @@ def run_study(study, out, jobs=2, progress=True):
                 done[key] = variant_summary(json.load(f))
         return done[key]
 
-    table = {g: [dict(v, **run(v)) for v in variants]
+    table = {g: [dict(v, **run(g, v)) for v in variants]
              for g, variants in study['groups'].items()}
     doc = {'envelope': study['envelope'], 'samples': study['samples'], 'seed': study['seed'],
            'groups': table}
@@ -139,14 +142,15 @@ def _cell(v):
 def markdown(table):
     """Return one table of every group's variants."""
     lines = ['| group | variant | pass rate | passed | failed | diverged | tipped | '
-             + ' | '.join(f'median {label} ({unit})' for label, _, unit in MEDIANS) + ' |',
+             + ' | '.join(f'{stat} {label} ({unit})' for stat, label, _, unit in MEDIANS)
+             + ' |',
              '|---|---|---|---|---|---|---|' + '---|' * len(MEDIANS)]
     for group, rows in table.items():
         for r in rows:
             rate = '-' if r['pass_rate'] is None else f'{100 * r["pass_rate"]:.0f} %'
             lines.append(f'| {group} | {r["name"]} | {rate} | {r["passed"]} | {r["failed"]} | '
                          f'{r["diverged"]} | {r["tipped"]} | '
-                         + ' | '.join(_cell(r[k]) for _, k, _ in MEDIANS) + ' |')
+                         + ' | '.join(_cell(r[k]) for _, _, k, _ in MEDIANS) + ' |')
     return '\n'.join(lines)
 
 
@@ -163,11 +167,12 @@ def figure(group, rows, path):
     ax.set_ylabel('% of feasible cases')
     ax.set_title('passed (green)', fontsize=9)
     ax.legend(fontsize=7)
-    for i, (label, key, unit) in enumerate(MEDIANS, start=2):
+    for i, (stat, label, key, unit) in enumerate(MEDIANS, start=2):
         ax = fig.add_subplot(1, 1 + len(MEDIANS), i)
         ax.bar(names, [r[key] or 0.0 for r in rows], color='tab:blue')
-        ax.set_yscale('log')
-        ax.set_title(f'median {label} ({unit})', fontsize=9)
+        if stat == 'median':
+            ax.set_yscale('log')
+        ax.set_title(f'{stat} {label} ({unit})', fontsize=9)
     for ax in fig.axes:
         ax.tick_params(axis='x', labelrotation=30, labelsize=7)
         for t in ax.get_xticklabels():

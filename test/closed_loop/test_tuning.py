@@ -47,7 +47,9 @@ def test_a_tiny_study_runs_every_variant_on_the_same_cases(tmp_path, capsys):
     # The default ran once: the second group's row is the first group's, to the bit.
     assert {k: v for k, v in doc['groups']['other'][0].items() if k != 'name'} == \
         {k: v for k, v in rows[0].items() if k != 'name'}
-    assert sorted(p.name for p in (out / 'runs').iterdir()) == ['default', 'k_lambda_1']
+    assert sorted(p.name for p in (out / 'runs' / 'force_loop').iterdir()) == \
+        ['default', 'k_lambda_1']
+    assert not (out / 'runs' / 'other').exists()            # its default had run
     for name in ('tuning_force_loop.png', 'tuning_other.png', 'tuning.md'):
         assert (out / name).stat().st_size > 0
 
