@@ -24,10 +24,7 @@ attaches one to its observer node; :class:`RecorderNode` is the same
 recorder as a node of its own (``ros2 run mobman recorder --ros-args -p
 out:=DIR``; ``bag:=DIR`` of the launch file starts it).
 
-Nothing is lost on the recorder's side, and what would be is counted. The
-loop's per-step topics (:data:`BEST_EFFORT_TOPICS`: ``/clock``, the
-simulator's sensors and the effort commands) are subscribed best effort, so
-that recording them costs their publishers next to nothing; every other
+Nothing is lost on the recorder's side, and what would be is counted: every
 subscription is reliable (best effort only where a publisher offers no more)
 with a deep queue, and transient-local where every publisher is, so a late
 recorder still gets what those kept. Every message taken carries its
@@ -76,15 +73,6 @@ KNOWN_TOPICS = {
     '/parameter_events': ('rcl_interfaces/msg/ParameterEvent', DurabilityPolicy.VOLATILE),
 }
 
-#: The loop's per-step topics, recorded best effort: a reliable reader makes
-#: each of their publications cost the publisher more (the simulator and the
-#: controller wait for each other on these), a best-effort one hardly anything.
-#: A message a best-effort reader misses is not sent again: the writers'
-#: sequence numbers show it (BagRecorder.lost), and test/ros/test_bag.py
-#: checks that none is missing.
-BEST_EFFORT_TOPICS = frozenset(('/clock', '/sim/joint_states', '/sim/odom', '/sim/wrench',
-                                '/sim/effort_commands'))
-
 
 class BagError(ValueError):
     """A bag that cannot be written (the folder exists, a type is unknown)."""
@@ -122,18 +110,17 @@ def offered_qos(profile):
                bool(profile.avoid_ros_namespace_conventions))
 
 
-def recording_qos(publishers, durability=None, best_effort=False):
+def recording_qos(publishers, durability=None):
     """
     Return the QoS that records everything the publishers send.
 
     Reliable unless a publisher is best effort (a reliable reader would not
-    match it) or best_effort is asked, transient-local only if every
-    publisher is (else volatile, which matches both), keep-last DEPTH.
-    durability: imposed (a topic subscribed before its publishers exist).
+    match it), transient-local only if every publisher is (else volatile, which
+    matches both), keep-last DEPTH. durability: imposed (a topic subscribed
+    before its publishers exist).
     """
     profiles = [p.qos_profile for p in publishers]
-    reliable = not best_effort and all(p.reliability == ReliabilityPolicy.RELIABLE
-                                       for p in profiles)
+    reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
     if durability is None:
         durability = DurabilityPolicy.VOLATILE
         if profiles and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles):
@@ -282,8 +269,7 @@ class BagRecorder:
         self.sequences = SequenceCheck()
         for topic, (type_name, durability) in KNOWN_TOPICS.items():
             if self._wanted(topic):
-                self._subscribe(topic, type_name, recording_qos(
-                    (), durability, best_effort=topic in BEST_EFFORT_TOPICS))
+                self._subscribe(topic, type_name, recording_qos((), durability))
 
     def _wanted(self, topic):
         return self.topics is None or topic in self.topics

@@ -33,7 +33,6 @@ import time
 from mobman_experiment.demo import prepare_bag_folder
 from mobman_experiment.demo import run_over_ros
 from mobman_experiment.inputs import InputError
-from mobman_ros.bag_recorder import BEST_EFFORT_TOPICS
 from mobman_ros.bag_recorder import SequenceCheck
 from mobman_ros.graph import CLOCK_PERIOD
 from mobman_sim.share import package_file
@@ -50,6 +49,8 @@ SCENARIO = package_file('config', 'scenarios', 'paper.yaml')
 STEPS = 300
 DT_NS = 1_000_000
 LOOP_TOPICS = ('/sim/joint_states', '/sim/odom', '/sim/wrench')
+#: Every topic of the loop, each with one writer.
+ONE_WRITER = frozenset(LOOP_TOPICS + ('/clock', '/sim/effort_commands'))
 
 
 def read_bag(folder):
@@ -140,7 +141,7 @@ def test_every_step_of_the_loop_is_in_the_bag(bagged_run):
 
 def test_no_writer_skipped_a_sequence_number(bagged_run):
     """
-    The loop's topics, recorded best effort: their writers' numbers say none was lost.
+    The loop's topics: their writers' own numbers say none was lost.
 
     Each of them has one writer, whose sequence numbers (1, 2, 3, ...) the
     recorder follows; metadata.yaml says which topics it checked and that no
@@ -153,8 +154,8 @@ def test_no_writer_skipped_a_sequence_number(bagged_run):
     custom = meta['custom_data']
     assert custom['messages_lost'] == 'none'
     checked = set(custom['messages_lost_checked_on'].split())
-    assert BEST_EFFORT_TOPICS <= checked
-    assert BEST_EFFORT_TOPICS <= topics.keys()
+    assert ONE_WRITER <= checked
+    assert ONE_WRITER <= topics.keys()
 
 
 def test_sequence_check_counts_the_numbers_skipped():
