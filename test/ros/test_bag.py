@@ -121,7 +121,16 @@ def test_the_bag_is_a_rosbag2_jazzy_mcap_bag(bagged_run):
 
 
 def test_every_step_of_the_loop_is_in_the_bag(bagged_run):
-    """Odometry, joint states and wrench of every step, stamped k dt: none missing."""
+    """
+    Odometry, joint states and wrench of every step, stamped k dt: none missing.
+
+    At the stop the topics may end one step apart, never more: the lockstep
+    keeps one step in flight, and the simulator's process can exit with its
+    last step's messages still on their way (a loaded CI run recorded the
+    answer to a state whose odometry it never got: 1263 commands for 1262
+    states). Gaps inside the run are what these checks and the sequence
+    numbers below would show.
+    """
     _, _, (_, topics, _), _ = bagged_run
     stamps = {}
     for topic in LOOP_TOPICS:
@@ -129,10 +138,11 @@ def test_every_step_of_the_loop_is_in_the_bag(bagged_run):
         assert seen == [k * DT_NS for k in range(len(seen))], topic
         assert len(seen) >= STEPS
         stamps[topic] = seen
-    assert stamps['/sim/odom'] == stamps['/sim/joint_states'] == stamps['/sim/wrench']
-    # one command per state answered (the last state may go unanswered at the stop)
-    published = len(stamps['/sim/odom'])
-    assert published - 1 <= len(topics['/sim/effort_commands']) <= published
+    lengths = [len(s) for s in stamps.values()]
+    assert max(lengths) - min(lengths) <= 1, lengths
+    # one command per state answered, within the one step in flight at the stop
+    published = max(lengths)
+    assert published - 1 <= len(topics['/sim/effort_commands']) <= published + 1
     clock = sorted({m.clock.sec * 1_000_000_000 + m.clock.nanosec for _, m in topics['/clock']})
     period = round(CLOCK_PERIOD * 1e9)
     assert clock == [k * period for k in range(len(clock))]
