@@ -58,13 +58,17 @@ def base_velocity_from_u(q, u):
     return zeta2 * u[0] + u[1], u[0]
 
 
+def base_velocity(q, q_dot):
+    """Return (v, w): the forward speed along (-sin theta, cos theta) and the yaw rate."""
+    th = q[2]
+    return -math.sin(th) * q_dot[0] + math.cos(th) * q_dot[1], q_dot[2]
+
+
 def u_from_q_dot(q, q_dot):
     """Reduced velocity u of (7) from q_dot (the sideways slip is dropped)."""
     th = q[2]
-    c, s = math.cos(th), math.sin(th)
-    v = -s * q_dot[0] + c * q_dot[1]       # forward speed
-    w = q_dot[2]                           # yaw rate
-    zeta2 = q[0] * c + q[1] * s
+    v, w = base_velocity(q, q_dot)         # forward speed, yaw rate
+    zeta2 = q[0] * math.cos(th) + q[1] * math.sin(th)
     return np.array([w, v - zeta2 * w, q_dot[3], q_dot[4], q_dot[5]])
 
 

@@ -25,7 +25,6 @@ parameter is used anywhere.
 """
 
 from dataclasses import dataclass
-import math
 from operator import attrgetter
 import struct
 
@@ -136,9 +135,7 @@ def start_of_step(ref, st, p, q, q_dot, t):
 
 def limit_traction(tau, st, q, q_dot, wheel_rates, h, g, p):
     """Return tau with the wheel torques times st.traction, updated from the wheels' slip."""
-    th = q[2]
-    v = -q_dot[0] * math.sin(th) + q_dot[1] * math.cos(th)
-    slip = wheel_slip(wheel_rates, v, q_dot[2], g.r, g.l)
+    slip = wheel_slip(wheel_rates, *kin.base_velocity(q, q_dot), g.r, g.l)
     st.traction = s = traction_scale(st.traction, slip, h, p.slip_threshold,
                                      p.traction_decay, p.traction_recovery, p.traction_floor)
     if s == 1.0:

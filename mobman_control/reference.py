@@ -33,6 +33,7 @@ the path:
 from dataclasses import dataclass, field, replace
 import math
 
+from .kinematics import base_velocity
 from .paths import Circle
 from .start_maneuver import plan_start
 from .start_maneuver import StartLimits
@@ -161,8 +162,7 @@ def entered(reference, q, q_dot, t, limits):
     is v0 = -x_dot sin(theta) + y_dot cos(theta), the yaw rate theta_dot
     (mobman_control.start_maneuver.plan_start).
     """
-    th = q[2]
-    v0 = -q_dot[0] * math.sin(th) + q_dot[1] * math.cos(th)
-    path = plan_start(task_path(reference.path), (q[0], q[1], th), v0, q_dot[2], t, limits)
+    v0, w0 = base_velocity(q, q_dot)
+    path = plan_start(task_path(reference.path), (q[0], q[1], q[2]), v0, w0, t, limits)
     until = path.t_settled if isinstance(path, StartManeuver) else -math.inf
     return replace(reference, path=path, start_until=until)

@@ -191,7 +191,7 @@ def plan_pieces(start_pose, v0, w0, t0, target, limits):
     elif not pieces:                              # at rest, heading on, position near
         pieces.append(_Piece('hold', t0, HOLD, x, y, th, 0.0, 0.0, 0.0))
     shift = target[2] - _end(pieces[-1])[3]       # a whole number of turns, to float noise
-    return [p._replace(th=p.th + shift) for p in pieces], shift
+    return [p._replace(th=p.th + shift) for p in pieces]
 
 
 class StartManeuver(Path):
@@ -203,21 +203,21 @@ class StartManeuver(Path):
             _check(f'start_{key}', value, positive=True)
         self.task = path
         inner = path if starts_at_rest(path) else RampedIn(path, ramp_time(path, limits))
-        self.pieces, _ = plan_pieces(start_pose, v0, w0, t0, inner.pose(0.0), limits)
+        start = inner.pose(0.0)
+        self.pieces = plan_pieces(start_pose, v0, w0, t0, start, limits)
         self.t_start = float(t0)
-        self.t_join = _end(self.pieces[-1])[0]
-        self._start = tuple(float(v) for v in start_pose)
+        end = _end(self.pieces[-1])
+        self.t_join = end[0]
         # What the last piece leaves of the distance to the start (< NEAR, 0 after a
         # drive) is moved during that piece.
-        end, start = _end(self.pieces[-1]), inner.pose(0.0)
         self._gap = (start[0] - end[1], start[1] - end[2])
         self.joined = Delayed(inner, self.t_join)
         ramp = inner.ramp if isinstance(inner, RampedIn) else 0.0
         self.t_settled = self.t_join + ramp         # at the path's own pace from here on
         self.origin = path.origin
         self.duration = self.joined.duration
-        self.key = ('start', self._start, float(v0), float(w0), self.t_start, tuple(limits),
-                    type(path).__name__, path.key)
+        self.key = ('start', tuple(float(v) for v in start_pose), float(v0), float(w0),
+                    self.t_start, tuple(limits), type(path).__name__, path.key)
 
     def span(self):
         """Return the maneuver and one span of the path."""
