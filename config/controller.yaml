@@ -172,7 +172,7 @@ controller:
     desired.yaw_rate: 0.0
     # enter the path from rest: its speed rises smoothly from 0 over this time (s); 0 starts on the path at its full speed (the paper)
     desired.ramp_time: 0.0
-    # base loop: chained (the paper (28): needs a path that keeps turning), unicycle (a pose tracker, beyond the paper) or auto (chained when the yaw rate u_d1 of the path stays at or above desired.tracker_min_yaw_rate in size)
+    # base loop: chained (the paper (28): needs a path that keeps turning), unicycle (a pose tracker, beyond the paper) or auto (unicycle while auto_pose_tracker is true; else chained when the yaw rate u_d1 of the path stays at or above desired.tracker_min_yaw_rate in size)
     desired.tracker: 'auto'
     # auto: the smallest size of u_d1 (rad/s) over the path for the chained loop
     desired.tracker_min_yaw_rate: 0.2

@@ -313,8 +313,9 @@ TASK_SCHEMA = (
           '0 starts on the path at its full speed (the paper)', 0.0, 1e3),
     _node('controller', 'desired.tracker', 'string', 'auto',
           'base loop: chained (the paper (28): needs a path that keeps turning), unicycle '
-          '(a pose tracker, beyond the paper) or auto (chained when the yaw rate u_d1 of the '
-          'path stays at or above desired.tracker_min_yaw_rate in size)', choices=TRACKERS),
+          '(a pose tracker, beyond the paper) or auto (unicycle while auto_pose_tracker is '
+          'true; else chained when the yaw rate u_d1 of the path stays at or above '
+          'desired.tracker_min_yaw_rate in size)', choices=TRACKERS),
     _node('controller', 'desired.tracker_min_yaw_rate', 'double', 0.2,
           'auto: the smallest size of u_d1 (rad/s) over the path for the chained loop',
           0.0, 100.0),
