@@ -90,6 +90,14 @@ controller:
     traction_recovery: 0.5
     # traction: the lowest wheel-torque factor
     traction_floor: 0.2
+    # reference governor: distance of the base from its reference (m) below which the reference runs on its schedule
+    governor_deadband: 0.05
+    # reference governor: distance beyond the deadband (m) over which the reference's rate falls by a factor e
+    governor_scale: 0.2
+    # reference governor: rate (1/s) at which the reference's rate follows its target
+    governor_bandwidth: 2.0
+    # reference governor: largest change of the reference's rate (1/s)
+    governor_rate_limit: 0.5
     # clip efforts to effort_limits (wheels together, keeping their ratio) with anti-windup on every integrator
     saturate_efforts: true
     # bound eta, the forward speed and the lateral acceleration of the reference
@@ -106,6 +114,8 @@ controller:
     tool_inertia: true
     # plan the reference from the robot's first measured state onto the path's start (brake, turn, drive, turn; then the path from rest) instead of tracking the path from wherever the robot starts
     start_maneuver: true
+    # run the path on a clock that slows down while the base is more than governor_deadband from its reference, so that the base catches up at no more than the path's speed (change 20)
+    reference_governor: true
     # scale both wheel torques down while a wheel slips (wheel speed against odometry by more than slip_threshold) and back up once they grip
     traction_control: true
     # desired.tracker auto: follow every path with the pose tracker (beyond the paper); false: auto takes the paper's chained loop (28) for paths that keep turning
@@ -200,6 +210,8 @@ controller:
     plant.friction: 1.0
     # what the prismatic joint carries: link 3 and the tool (kg)
     plant.stroke_mass: 0.55
+    # the share of the wheels' grip the path's own accelerations may use; the rest is left to the feedback (traction check)
+    plant.grip_share: 0.8
     # the control period dt (s) the law assumes for its first step; later steps use the measured time between states (at most 10 dt)
     control_period: 0.001
     # joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: commands are published in this order, joint states are matched by these names

@@ -23,8 +23,9 @@ robot, whatever the controller. Each check returns a reason when it does not:
 * ``force``: lambda_d, plus the weight the stroke carries, within the
   prismatic joint's effort limit;
 * ``traction``: the path's largest horizontal acceleration times the
-  robot's mass within what the wheels' friction holds, the wheels unloaded
-  by lambda_d (the surface pushes the tip up);
+  robot's mass within ``grip_share`` of what the wheels' friction holds,
+  the wheels unloaded by lambda_d (the surface pushes the tip up); the rest
+  of the grip is left to the feedback that corrects errors and disturbances;
 * ``tipping``: the path's lateral acceleration below g times the half axle
   over the height of the centre of mass (the base tips over a wheel).
 
@@ -42,6 +43,8 @@ import math
 from .kinematics import tip_position
 
 GRAVITY = 9.81
+#: The share of the wheels' grip a path's own accelerations may use (the check's default).
+GRIP_SHARE = 0.8
 
 
 @dataclass(frozen=True)
@@ -55,6 +58,7 @@ class Plant:
     stroke_mass: float       # what the prismatic joint carries: link 3 and the tool (kg)
     com_height: float        # height of the robot's centre of mass (m)
     margin: float = 0.01     # kept from each end of the stroke (m)
+    grip_share: float = GRIP_SHARE   # of the wheels' grip a path may use
 
 
 def _times(path, samples):
@@ -108,11 +112,11 @@ def reasons(path, geometry, theta1, theta2, force, height, plant, samples=400):
     b = path.bounds()
     accel = math.hypot(b.lateral_accel, b.accel)
     grip = plant.friction * (plant.mass * GRAVITY - force)
-    if plant.mass * accel > grip:
+    if plant.mass * accel > plant.grip_share * grip:
         out.append(f'traction: the path needs {plant.mass * accel:.3g} N of horizontal force '
                    f'({accel:.3g} m/s^2 on {plant.mass:.3g} kg); the wheels hold '
                    f'{max(grip, 0.0):.3g} N (friction {plant.friction:g}, unloaded by '
-                   f'lambda_d)')
+                   f'lambda_d), of which a path may use {plant.grip_share:.0%}')
     tip_over = GRAVITY * geometry.l / plant.com_height if plant.com_height > 0.0 else math.inf
     if b.lateral_accel > tip_over:
         out.append(f'tipping: the lateral acceleration of the path, '

@@ -31,6 +31,8 @@ import struct
 import numpy as np
 
 from . import kinematics as kin
+from .governor import govern
+from .governor import Governed
 from .law_state import LawState
 from .law_terms import (chained_errors, clip, control_efforts, estimated_constraint,
                         force_terms, hybrid_signals, integrate_estimates, integrate_filters,
@@ -40,6 +42,7 @@ from .law_terms import (chained_errors, clip, control_efforts, estimated_constra
 from .measurement import MeasurementError
 from .params import Config
 from .reference import entered
+from .reference import governed
 from .reference import Reference
 from .reference import start_limits
 from .reference import unplanned
@@ -121,15 +124,33 @@ def start_of_step(ref, st, p, q, q_dot, t):
     Return the reference of this step: entered from the robot's state at the first one.
 
     At the first step (st.t_prev None) with p.start_maneuver, the path is
-    entered from the measured state (docs/theory.md, change 17). When the
-    pose tracker of the start hands over to ref.tracker, zeta is taken about
-    the path's origin from then on, and L of (16) with it: its rates restart
-    (st's previous L and Jcal are dropped).
+    entered from the measured state (docs/theory.md, change 17), and with
+    p.reference_governor put on a clock that waits for the robot (change
+    20; its rate is set here at every later step from the base's distance
+    to its reference). When the pose tracker of the start hands over to
+    ref.tracker, zeta is taken about the path's origin from then on, and L
+    of (16) with it: its rates restart (st's previous L and Jcal are
+    dropped).
     """
     if st.t_prev is None:
-        return entered(ref, q, q_dot, t, start_limits(p)) if p.start_maneuver else ref
-    if st.t_prev < ref.start_until <= t and not ref.pose_tracked(p.auto_pose_tracker):
+        if p.start_maneuver:
+            ref = entered(ref, q, q_dot, t, start_limits(p))
+        if p.reference_governor:
+            ref = governed(ref, t)
+            st.clock = ref.path.state()
+        return ref
+    path = ref.path
+    governing = type(path) is Governed
+    if governing:
+        path.set_state(st.clock)
+    if ref.clock(st.t_prev) < ref.start_until <= ref.clock(t) and not ref.pose_tracked(
+            p.auto_pose_tracker):
         st.l_row_prev = st.jcal4_prev = None
+    if governing:
+        h = t - st.t_prev
+        govern(path, q[0], q[1], t, h if h > 0.0 else 0.0, p.governor_deadband,
+               p.governor_scale, p.governor_bandwidth, p.governor_rate_limit)
+        st.clock = path.state()
     return ref
 
 

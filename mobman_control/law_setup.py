@@ -30,6 +30,7 @@ the simulator is built from.
 import math
 import re
 
+from .feasibility import GRIP_SHARE
 from .feasibility import Plant
 from .feasibility import reasons
 from .kinematics import Geometry
@@ -103,6 +104,9 @@ def plant_values(robot):
     """
     Return the plant.* values of a scenario's robot: mass, COM height, friction, stroke mass.
 
+    plant.grip_share is the check's default (feasibility.GRIP_SHARE): a
+    scenario does not set it.
+
     The COM sums the platform at its wheel radius, link 1 at its middle,
     link 2 at the column's top and link 3 with the tool halfway down the
     arm's reach; PyBullet's friction is the product of wheel and ground's.
@@ -114,7 +118,8 @@ def plant_values(robot):
              (r.link2_mass, r.arm_base_height + 2.0 * r.l1),
              (r.link3_mass + r.tool_mass, r.arm_base_height + 2.0 * r.l1 - 0.5 * reach))
     mass = sum(m for m, _ in parts)
-    return {'plant.mass': float(mass),
+    return {'plant.grip_share': GRIP_SHARE,       # the check's own default, not the robot's
+            'plant.mass': float(mass),
             'plant.com_height': float(sum(m * z for m, z in parts) / mass),
             'plant.friction': float(r.wheel_friction * r.ground_friction),
             'plant.stroke_mass': float(r.link3_mass + r.tool_mass)}
@@ -125,7 +130,8 @@ def plant_of_values(values, joint3_limit):
     return Plant(stroke=values['robot.stroke'], mass=values['plant.mass'],
                  friction=values['plant.friction'], joint3_limit=joint3_limit,
                  stroke_mass=values['plant.stroke_mass'],
-                 com_height=values['plant.com_height'])
+                 com_height=values['plant.com_height'],
+                 grip_share=values.get('plant.grip_share', GRIP_SHARE))
 
 
 def task_reasons(values, geometry, reference, joint3_limit):

@@ -17,8 +17,9 @@ Everything the force/motion law carries from one control period to the next.
 
 The integrators and estimates of Section 3 (eta, mu, vartheta, c_hat, W_hat,
 omega_hat), the added integrators (the force integral, the time out of
-contact, the low-passed force) and what the law differences against the
-previous step (its time stamp, the last row of L, Jcal, q_dot). The law's
+contact, the low-passed force, the wheel-torque factor, the governed
+reference clock) and what the law differences against the previous step (its
+time stamp, the last row of L, Jcal, q_dot). The law's
 reset() is ``LawState.initial(config)``; nothing else holds state.
 """
 
@@ -57,6 +58,7 @@ class LawState:
     arrays: np.ndarray                 # (16) mu, vartheta, c_hat, W_hat are views of it
     w_general: Optional[tuple]         # all m entries of W_hat of a polynomial surface, or None
     traction: float = 1.0              # the factor on the wheel torques (traction.py)
+    clock: Optional[tuple] = None      # the governed reference clock (t, s, sigma, sigma_dot)
 
     @classmethod
     def initial(cls, config, surface=None):
@@ -77,7 +79,8 @@ class LawState:
             eta=0.0, mu=arrays[MU], vartheta=arrays[VARTHETA], force_integral=0.0,
             out_of_contact=0.0, force_filtered=None, c_hat=arrays[C_HAT],
             w_hat=arrays[W_HAT], omega_hat=0.0, t_prev=None, l_row_prev=None,
-            jcal4_prev=None, q_dot_prev=None, arrays=arrays, w_general=general, traction=1.0)
+            jcal4_prev=None, q_dot_prev=None, arrays=arrays, w_general=general, traction=1.0,
+            clock=None)
 
     def __getstate__(self):
         """Return the fields for copy and pickle; the four views are rebuilt from arrays."""

@@ -83,7 +83,7 @@ def bound_base_reference(zeta2, u1r, u2r, speed_max, lateral_accel_max):
 
 def pose_tracking(ref, t, p):
     """Return True when the pose tracker is the base loop at t (else the chained loop (28))."""
-    return ref.pose_tracked(p.auto_pose_tracker) or t < ref.start_until
+    return ref.pose_tracked(p.auto_pose_tracker) or ref.clock(t) < ref.start_until
 
 
 def chained_errors(q, q_dot, t, ref, eta, mu, p):

@@ -184,6 +184,17 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          'traction: rate (1/s) at which the factor climbs back to 1 once both grip'),
     Spec('traction_floor', 'double', 0.2, 0.0, 1.0,
          'traction: the lowest wheel-torque factor'),
+    # The governed reference clock (docs/theory.md, change 20; mobman_control.governor).
+    Spec('governor_deadband', 'double', 0.05, 0.0, 100.0,
+         'reference governor: distance of the base from its reference (m) below which the '
+         'reference runs on its schedule'),
+    Spec('governor_scale', 'double', 0.2, 1e-6, 100.0,
+         'reference governor: distance beyond the deadband (m) over which the '
+         "reference's rate falls by a factor e"),
+    Spec('governor_bandwidth', 'double', 2.0, 1e-6, 1e4,
+         "reference governor: rate (1/s) at which the reference's rate follows its target"),
+    Spec('governor_rate_limit', 'double', 0.5, 1e-6, 1e4,
+         "reference governor: largest change of the reference's rate (1/s)"),
     # The fixes over the printed law, each on its own switch.
     Spec('saturate_efforts', 'bool', True, description='clip efforts to effort_limits '
          '(wheels together, keeping their ratio) with anti-windup on every integrator',
@@ -210,6 +221,10 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          description="plan the reference from the robot's first measured state onto the "
          "path's start (brake, turn, drive, turn; then the path from rest) instead of "
          'tracking the path from wherever the robot starts', paper=False),
+    Spec('reference_governor', 'bool', True, live=False,
+         description='run the path on a clock that slows down while the base is more than '
+         'governor_deadband from its reference, so that the base catches up at no more than '
+         "the path's speed (change 20)", paper=False),
     Spec('traction_control', 'bool', True,
          description='scale both wheel torques down while a wheel slips (wheel speed '
          'against odometry by more than slip_threshold) and back up once they grip',
@@ -351,6 +366,9 @@ TASK_SCHEMA = (
           1e-6, 100.0),
     _node('controller', 'plant.stroke_mass', 'double', 0.55,
           'what the prismatic joint carries: link 3 and the tool (kg)', 0.0, 1e4),
+    _node('controller', 'plant.grip_share', 'double', 0.8,
+          "the share of the wheels' grip the path's own accelerations may use; the rest is "
+          'left to the feedback (traction check)', 0.01, 1.0),
     _node('controller', 'control_period', 'double', 0.001,
           'the control period dt (s) the law assumes for its first step; later steps '
           'use the measured time between states (at most 10 dt)', 1e-5, 0.1),

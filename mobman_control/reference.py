@@ -33,6 +33,7 @@ the path:
 from dataclasses import dataclass, field, replace
 import math
 
+from .governor import Governed
 from .kinematics import base_velocity
 from .paths import Circle
 from .start_maneuver import plan_start
@@ -113,6 +114,15 @@ class Reference:
         """Return the reference of the circle about the origin (the paper's task)."""
         return cls(path=Circle(0.0, 0.0, radius, rate), **kwargs)
 
+    def clock(self, t):
+        """Return s at t: t itself, or the governed clock's reading (change 20)."""
+        path = self.path
+        return path.clock(t) if type(path) is Governed else t
+
+    def lag(self, t):
+        """Return how far the governed clock runs behind t (s); 0 without one."""
+        return t - self.clock(t)
+
     def zeta(self, t):
         """Return zeta_d and u_d = (u_d1, u_d2) of the chained form, about path.origin."""
         return self.path.chained(t)[:2]
@@ -128,7 +138,10 @@ class Reference:
         where = ', '.join(f'{v:g}' if isinstance(v, float) else str(v) for v in path.key
                           if not isinstance(v, tuple))
         loop = 'unicycle' if self.pose_tracked(auto_pose_tracker) else self.tracker
-        start = ', entered by a start maneuver' if isinstance(self.path, StartManeuver) else ''
+        given = self.path.inner if type(self.path) is Governed else self.path
+        start = ', entered by a start maneuver' if isinstance(given, StartManeuver) else ''
+        if type(self.path) is Governed:
+            start += ', on a governed clock'
         return (f'{name} ({where}) on the {loop} loop{start}, surface model '
                 f'{self.surface.kind}')
 
@@ -139,13 +152,20 @@ class Reference:
 
 
 def task_path(path):
-    """Return the path a reference was given: the task under a start maneuver."""
+    """Return the path a reference was given: the task under a governed clock, a start."""
+    if type(path) is Governed:
+        path = path.inner
     return path.task if isinstance(path, StartManeuver) else path
 
 
 def unplanned(reference):
-    """Return reference as it was given: no start maneuver, no pose tracker for it."""
+    """Return reference as it was given: no start maneuver, no clock, no pose tracker for it."""
     return replace(reference, path=task_path(reference.path), start_until=-math.inf)
+
+
+def governed(reference, t):
+    """Return reference with its path on a governed clock that reads t now (change 20)."""
+    return replace(reference, path=Governed(reference.path, t))
 
 
 def start_limits(config):

@@ -186,7 +186,12 @@ class StreamingRecorder(TopicRecorder):
 
 
 def row_feeder(rec, reference):
-    """Return feed(s, gt): one ~/state row and its ground truth row into Recorder rec."""
+    """
+    Return feed(s, gt): one ~/state row and its ground truth row into Recorder rec.
+
+    feed.last holds the last row fed (None before the first): the governed
+    clock's lag at the end of the run is its ref_lag.
+    """
     from mobman_ros.interface import STATE_FIELDS
     ix = {name: i for i, name in enumerate(STATE_FIELDS)}
     q_sl = slice(ix['x'], ix['theta3'] + 1)
@@ -198,6 +203,7 @@ def row_feeder(rec, reference):
     arm_d = (reference.theta1, reference.theta2)
 
     def feed(s, gt):
+        feed.last = s
         t = s[0]
         truth = None
         if gt is not None:
@@ -205,7 +211,14 @@ def row_feeder(rec, reference):
         rec.record(t, list(s[q_sl]), (*s[pose_d], *arm_d), s[i_lam], s[i_lam_d],
                    s[i_alpha], list(s[tau_sl]), list(s[c_sl]), s[i_omega], s[i_eta],
                    truth=truth)
+    feed.last = None
     return feed
+
+
+def governor_lag(row):
+    """Return the ref_lag of a ~/state row (s), 0.0 without one (the runner's governor_lag_s)."""
+    from mobman_ros.interface import STATE_INDEX
+    return 0.0 if row is None else float(row[STATE_INDEX['ref_lag']])
 
 
 def fill_recorder(rows, reference, dt, contact_threshold):
@@ -506,6 +519,7 @@ def main(argv=None):
                         effort_limits=limits, sim_seconds=rec.calls * dt,
                         wall_seconds=info['wall_seconds'])
     m['variant'] = config.variant
+    m['governor_lag_s'] = governor_lag(feed.last)
     m['scenario'] = os.path.abspath(args.scenario)
     m['controller'] = os.path.abspath(args.controller)
     m['transport'] = 'ros2 (two processes, lockstep)'

@@ -177,4 +177,6 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
                               sim_seconds=rec.calls * dt, wall_seconds=wall,
                               surface_w=(tuple(law.w_hat.tolist()), w_true) if plane else None)
     metrics['variant'] = config.variant
+    t_last = law.state.t_prev
+    metrics['governor_lag_s'] = 0.0 if t_last is None else law.reference.lag(t_last)
     return RunResult(rec, metrics, law, limits)

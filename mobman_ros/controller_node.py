@@ -576,7 +576,8 @@ class ControllerNode(Node):
                  law.alpha_hat, *w_hat, *c_hat,
                  tel.omega_hat, tel.eta, tel.sigma_norm,
                  1.0 if tel.in_contact else 0.0, 1.0 if tel.saturated else 0.0,
-                 *tau, *law.reference.path.pose(meas.t))      # the pose tracked, as planned
+                 *tau, *law.reference.path.pose(meas.t),      # the pose tracked, as planned
+                 law.reference.lag(meas.t))
         if len(rows) >= self.state_batch * len(STATE_FIELDS):
             self._flush_state()
 

@@ -37,7 +37,7 @@ STATE_FIELDS = (
     'c_hat_1', 'c_hat_2', 'c_hat_3', 'c_hat_4', 'c_hat_5',
     'omega_hat', 'eta', 'sigma_norm', 'in_contact', 'saturated',
     'tau_l', 'tau_r', 'tau_1', 'tau_2', 'tau_3',
-    'x_d', 'y_d', 'theta_d',
+    'x_d', 'y_d', 'theta_d', 'ref_lag',
 )
 
 #: The index of each field in a row of ~/state: ``data[STATE_INDEX['lambda_h']]``.

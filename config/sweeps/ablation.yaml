@@ -35,7 +35,7 @@ cases:
     set: [k_x=2.0, k_theta=3.0]
   - name: k_x 8, k_theta 12
     set: [k_x=8.0, k_theta=12.0]
-  # The start, the base loop and traction (docs/theory.md, 17-19).
+  # The start, the base loop, traction and the governed clock (docs/theory.md, 17-20).
   - name: no start maneuver (before 17)
     set: [start_maneuver=false]
   - name: chained loop (before 18)
@@ -46,6 +46,8 @@ cases:
     set: [traction_control=false]
   - name: slip_threshold 0.1
     set: [slip_threshold=0.1]
+  - name: no reference governor (before 20)
+    set: [reference_governor=false]
   - name: start_yaw_accel 2
     set: [start_yaw_accel=2.0]
   - name: start_accel 0.5

@@ -50,3 +50,11 @@ groups:
       set: [slip_threshold=0.1]
     - name: '1'
       set: [slip_threshold=1.0]
+  reference governor (governor_deadband, governor_scale):
+    - name: default (0.05, 0.2)
+    - name: 'off'
+      set: [reference_governor=false]
+    - name: 0.02, 0.1
+      set: [governor_deadband=0.02, governor_scale=0.1]
+    - name: 0.1, 0.5
+      set: [governor_deadband=0.1, governor_scale=0.5]

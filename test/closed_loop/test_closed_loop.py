@@ -46,7 +46,7 @@ def test_converges_to_the_paper_targets(result):
     # the start maneuver (docs/theory.md, change 17) turns the base onto the path
     # (theta from pi/2 to 0 by t = 6 s) and the base stays within 0.15 m of it (the
     # path from t = 0 swung it 1.7 m off the circle).
-    assert isinstance(result.law.reference.path, StartManeuver)
+    assert isinstance(result.law.reference.path.inner, StartManeuver)     # on its clock
     assert a['theta'][0] == pytest.approx(0.5 * math.pi)
     assert abs(a['theta_d'][0] - a['theta'][0]) < 1e-9
     at6 = np.searchsorted(a['t'], 6.0)

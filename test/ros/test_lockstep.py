@@ -31,6 +31,7 @@ from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
 from mobman_experiment.demo import fill_recorder
+from mobman_experiment.demo import governor_lag
 from mobman_experiment.demo import run_over_ros
 from mobman_experiment.metrics import compute_metrics
 from mobman_experiment.runner import measurement_of
@@ -132,6 +133,7 @@ def test_lockstep_matches_the_runner(over_ros):
     limits = [float(v) for v in scenario.effort_limits.as_list()]
     m = compute_metrics(rec, rec.summary(), alpha_true=scenario.surface.alpha,
                         effort_limits=limits, sim_seconds=rec.calls * dt, wall_seconds=1.0)
+    m['governor_lag_s'] = governor_lag(rows[-1][1])           # as mobman-demo takes it
     a, b = rec.as_matrix(), result.recorder.as_matrix()
     assert a.shape == b.shape
     assert np.array_equal(a, b, equal_nan=True), np.nanmax(np.abs(a - b))

@@ -16,6 +16,7 @@
 
 import math
 
+from mobman_control.feasibility import GRIP_SHARE
 from mobman_control.feasibility import Plant
 from mobman_control.feasibility import reasons
 from mobman_control.feasibility import stroke_needed
@@ -68,12 +69,24 @@ def test_a_force_beyond_the_prismatic_joint_is_refused():
 
 
 def test_traction_counts_the_unloading_by_lambda_d():
-    """R w^2 = 2 m/s^2 on 7 kg: 14 N against mu (7 g - lambda_d)."""
+    """R w^2 = 2 m/s^2 on 7 kg: 14 N against mu (7 g - lambda_d), all of the grip usable."""
     circle = Circle(0, 0, 2.0, 1.0)
-    slippery = Plant(**{**PLANT.__dict__, 'friction': 0.25})
+    slippery = Plant(**{**PLANT.__dict__, 'friction': 0.25, 'grip_share': 1.0})
     assert reasons(circle, G, HALF_PI, HALF_PI, 10.0, level(Z0 - 0.15), slippery) == []
     why = reasons(circle, G, HALF_PI, HALF_PI, 20.0, level(Z0 - 0.15), slippery)
     assert len(why) == 1 and why[0].startswith('traction: the path needs 14 N')   # 0.25 * 48.7
+
+
+def test_a_path_may_use_only_its_share_of_the_grip():
+    """14 N against 0.8 of 0.25 (7 g - 10 N) = 11.7 N: refused; at 0.7 rad/s (6.9 N) not."""
+    slippery = Plant(**{**PLANT.__dict__, 'friction': 0.25})
+    assert slippery.grip_share == GRIP_SHARE == 0.8
+    why = reasons(Circle(0, 0, 2.0, 1.0), G, HALF_PI, HALF_PI, 10.0, level(Z0 - 0.15),
+                  slippery)
+    assert len(why) == 1 and why[0].startswith('traction: the path needs 14 N')
+    assert why[0].endswith('of which a path may use 80%')
+    assert reasons(Circle(0, 0, 2.0, 0.7), G, HALF_PI, HALF_PI, 10.0, level(Z0 - 0.15),
+                   slippery) == []
 
 
 def test_a_path_that_would_tip_the_base_is_refused():

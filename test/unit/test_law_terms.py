@@ -534,10 +534,11 @@ def test_reset_restores_the_initial_state():
     # every state has moved (the force integral is off in the paper variant; the
     # polynomial surface's W_hat is None on the paper's paraboloid; the traction
     # factor needs wheel speeds, which these measurements do not carry:
-    # test_traction.py resets it)
+    # test_traction.py resets it; the paper variant has no governed clock:
+    # test_governor.py resets it)
     assert set(_states_equal(law.state, LawState.initial(cfg))) == {
         f.name for f in dataclasses.fields(LawState)} - {'force_integral', 'w_general',
-                                                         'traction'}
+                                                         'traction', 'clock'}
     law.reset()
     assert _states_equal(law.state, LawState.initial(cfg)) == []
     assert _states_equal(law.state, ForceMotionLaw(cfg, G, REF, 1e-3).state) == []
@@ -579,7 +580,7 @@ def test_a_copied_state_keeps_its_arrays_as_views():
         assert _states_equal(twin, law.state) == []
     other = ForceMotionLaw(DEFAULT, G, REF, 1e-3)
     other.state = copy.deepcopy(law.state)
-    other.reference = law.reference          # as planned at the first step (start maneuver)
+    other.reference = law.reference          # as planned at the first step, clock and all
     for m in meas[20:]:
         assert law.step(m).tobytes() == other.step(m).tobytes()
     assert _states_equal(law.state, other.state) == []

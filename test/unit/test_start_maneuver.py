@@ -33,6 +33,7 @@ from hypothesis import given
 from hypothesis import settings
 from hypothesis import strategies as st
 from mobman_control.controllers import make_law
+from mobman_control.governor import Governed
 from mobman_control.kinematics import Geometry
 from mobman_control.kinematics import wrap_angle
 from mobman_control.law_terms import chained_errors
@@ -204,19 +205,21 @@ def test_the_law_plans_at_its_first_step_and_forgets_on_reset(law):
     q = (2.0, 0.0, math.pi / 2, math.pi / 2, math.pi / 2, 0.1)
     q_dot = (0.5, 0.0, 0.0, 0.0, 0.0, 0.0)                # x_dot 0.5 at theta = pi/2: v = -0.5
     ctrl.step(measurement(q, q_dot))
-    path = ctrl.reference.path
+    governed = ctrl.reference.path                        # on its clock (change 20)
+    path = governed.inner
+    assert isinstance(governed, Governed) and governed.clock(0.0) == 0.0
     assert isinstance(path, StartManeuver) and path.task is task.path
     assert path.velocity(0.0) == pytest.approx((-0.5, 0.0))
     ctrl.step(measurement(q, q_dot, 0.001))
-    assert ctrl.reference.path is path                    # planned once
+    assert ctrl.reference.path is governed                # planned once
     ctrl.reset()
     assert ctrl.reference.path is task.path and ctrl.reference.start_until == -math.inf
 
 
 def test_the_switch_off_tracks_the_path_as_given():
-    """start_maneuver false: the paper's law tracks q_d(t) from wherever the robot is."""
-    law = make_law(make_config({'start_maneuver': False}), Geometry(), Reference.circle(),
-                   0.001)
+    """start_maneuver false (and no governor): q_d(t) is tracked from wherever the robot is."""
+    law = make_law(make_config({'start_maneuver': False, 'reference_governor': False}),
+                   Geometry(), Reference.circle(), 0.001)
     law.step(measurement((2.0, 0.0, math.pi / 2, math.pi / 2, math.pi / 2, 0.1),
                          (0.5, 0.0, 0.0, 0.0, 0.0, 0.0)))
     assert law.reference.path == Circle(0.0, 0.0, 2.0, 1.0)

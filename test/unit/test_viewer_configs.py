@@ -73,5 +73,5 @@ def test_state_key_values_name_every_field_of_a_row():
     assert [k for k, _ in pairs] == ['state.' + f for f in STATE_FIELDS]
     assert dict(pairs)['state.lambda_h'] == f'{row[STATE_INDEX["lambda_h"]]:.6g}' == '12.5'
     assert max(len(k) + len(v) for k, v in pairs) < 128     # nothing for echo to cut
-    with pytest.raises(ValueError, match='36 values, got 2'):
+    with pytest.raises(ValueError, match='37 values, got 2'):
         state_key_values([1.0, 2.0])
