@@ -25,7 +25,7 @@ controller:
     # pose tracker: gain (1/s) on the heading error
     k_theta: 6.0
     # K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3
-    k_sigma: [20.0, 20.0, 1.0, 1.0, 1.0]
+    k_sigma: [80.0, 80.0, 1.0, 1.0, 1.0]
     # gamma_i: adaptation rates of c_hat_i in (43)
     gamma: [0.0, 0.0, 0.0, 0.0, 0.0]
     # beta_i: weights of the robust terms of (38)

@@ -102,7 +102,7 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
     Spec('k_theta', 'double', 6.0, 1e-6, 1e3,
          'pose tracker: gain (1/s) on the heading error'),
     # Dynamic loop (38).
-    Spec('k_sigma', 'double[5]', (20.0, 20.0, 1.0, 1.0, 1.0), 0.0, 1e4,
+    Spec('k_sigma', 'double[5]', (80.0, 80.0, 1.0, 1.0, 1.0), 0.0, 1e4,
          'K_sigma: feedback on sigma per coordinate u1, u2, theta1, theta2, theta3',
          paper=(1.0, 1.0, 1.0, 1.0, 1.0)),
     Spec('gamma', 'double[5]', (0.1,) * 5, 0.0, 1e3,

@@ -48,6 +48,8 @@ cases:
     set: [slip_threshold=0.1]
   - name: no reference governor (before 20)
     set: [reference_governor=false]
+  - name: K_sigma base 20 (before 21)
+    set: ['k_sigma=[20.0, 20.0, 1.0, 1.0, 1.0]']
   - name: start_yaw_accel 2
     set: [start_yaw_accel=2.0]
   - name: start_accel 0.5

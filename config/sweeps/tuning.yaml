@@ -7,17 +7,17 @@ samples: 16
 seed: 0
 groups:
   base velocity loop (K_sigma on u1, u2):
-    - name: default (20, 20)
-    - name: 5, 5
-      set: ['k_sigma=[5.0, 5.0, 1.0, 1.0, 1.0]']
-    - name: 40, 40
-      set: ['k_sigma=[40.0, 40.0, 1.0, 1.0, 1.0]']
+    - name: default (80, 80)
+    - name: 20, 20
+      set: ['k_sigma=[20.0, 20.0, 1.0, 1.0, 1.0]']
+    - name: 160, 160
+      set: ['k_sigma=[160.0, 160.0, 1.0, 1.0, 1.0]']
   arm velocity loop (K_sigma on the arm):
     - name: default (1, 1, 1)
     - name: '0.3'
-      set: ['k_sigma=[20.0, 20.0, 0.3, 0.3, 0.3]']
+      set: ['k_sigma=[80.0, 80.0, 0.3, 0.3, 0.3]']
     - name: '3'
-      set: ['k_sigma=[20.0, 20.0, 3.0, 3.0, 3.0]']
+      set: ['k_sigma=[80.0, 80.0, 3.0, 3.0, 3.0]']
   pose tracker (k_x, k_theta):
     - name: default (4, 6)
     - name: 2, 3
