@@ -36,12 +36,16 @@ controller:
     decay_floor: 0.05
     # floor added to the leakage h_i = 1/(1+t)^2 of (43)
     leak_floor: 0.01
+    # largest weight of the robust term -weight sigma of (38) on the arm coordinates theta1, theta2, theta3 (the base entries keep all of it); 0 = no cap
+    arm_weight_max: 100.0
     # K_lambda: force error feedback of (38)
     k_lambda: 0.5
     # K_vartheta: rate of the force filter (29) on the arm coordinates
     k_vartheta: 0.01
     # integral gain on the force error along the estimated normal (1/s)
     k_force_integral: 2.0
+    # the force integral holds while theta3 is within this distance (m) of an end of its stroke; 0 = never
+    integral_stop_band: 0.002
     # cutoff (Hz) of a first-order low-pass on the measured contact force; 0 = off
     force_filter_cutoff: 0.0
     # force (N) above which the tip counts as in contact
@@ -82,6 +86,8 @@ controller:
     start_yaw_rate: 1.0
     # start maneuver: largest yaw acceleration (rad/s^2)
     start_yaw_accel: 1.0
+    # start stroke check: stroke (m) to keep from each end of theta3 along the maneuver
+    start_stroke_margin: 0.03
     # traction: wheel slip (m/s, wheel rim speed against the ground under it) that counts as slipping
     slip_threshold: 0.3
     # traction: rate (1/s) at which the wheel-torque factor falls while a wheel slips
@@ -112,6 +118,8 @@ controller:
     drop_measured_acceleration: true
     # put the tool's centripetal inertia m (w x v_tip) back into the measured contact force
     tool_inertia: true
+    # start maneuver: when the estimated surface predicts that the planned turns take theta3 past start_stroke_margin of a stroke end, take the other facing or a turn the other way, whichever keeps the most stroke
+    start_stroke_check: true
     # plan the reference from the robot's first measured state onto the path's start (brake, turn, drive, turn; then the path from rest) instead of tracking the path from wherever the robot starts
     start_maneuver: true
     # run the path on a clock that slows down while the base is more than governor_deadband from its reference, so that the base catches up at no more than the path's speed (change 20)

@@ -43,6 +43,7 @@ class Geometry:
     arm_base_height: float = 0.6  # theta1 joint above the ground
     tip_length: float = 0.1   # from the end of the stroke to the tip centre
     tool_mass: float = 0.05   # mass beyond the force sensor (kg)
+    stroke: float = 0.3       # theta3 travel: [0, stroke] (m)
 
 
 def chained_coordinates(q):

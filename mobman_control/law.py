@@ -46,6 +46,7 @@ from .reference import governed
 from .reference import Reference
 from .reference import start_limits
 from .reference import unplanned
+from .start_maneuver import stroke_margin
 from .surface_models import rate_from_force_general
 from .traction import traction_scale
 from .traction import wheel_slip
@@ -119,22 +120,29 @@ def implausible(t, q, q_dot, force):
 _pack_telemetry = struct.Struct('32d').pack_into
 
 
-def start_of_step(ref, st, p, q, q_dot, t):
+def start_of_step(ref, st, p, q, q_dot, t, g=None):
     """
     Return the reference of this step: entered from the robot's state at the first one.
 
     At the first step (st.t_prev None) with p.start_maneuver, the path is
-    entered from the measured state (docs/theory.md, change 17), and with
-    p.reference_governor put on a clock that waits for the robot (change
-    20; its rate is set here at every later step from the base's distance
-    to its reference). When the pose tracker of the start hands over to
-    ref.tracker, zeta is taken about the path's origin from then on, and L
-    of (16) with it: its rates restart (st's previous L and Jcal are
-    dropped).
+    entered from the measured state (docs/theory.md, change 17); given the
+    Geometry g, with p.start_stroke_check, the maneuver keeps the stroke
+    that st's estimated surface predicts (start_maneuver.stroke_margin,
+    change 22). With p.reference_governor the path is put on a clock that
+    waits for the robot (change 20; its rate is set here at every later
+    step from the base's distance to its reference). When the pose tracker
+    of the start hands over to ref.tracker, zeta is taken about the path's
+    origin from then on, and L of (16) with it: its rates restart (st's
+    previous L and Jcal are dropped).
     """
     if st.t_prev is None:
         if p.start_maneuver:
-            ref = entered(ref, q, q_dot, t, start_limits(p))
+            margin = None
+            if g is not None and p.start_stroke_check:
+                w = st.w_general if st.w_general is not None else st.w_hat
+                margin = stroke_margin(q, g, ref.surface, w, (ref.theta1, ref.theta2),
+                                       p.start_stroke_margin)
+            ref = entered(ref, q, q_dot, t, start_limits(p), margin)
         if p.reference_governor:
             ref = governed(ref, t)
             st.clock = ref.path.state()
@@ -152,6 +160,16 @@ def start_of_step(ref, st, p, q, q_dot, t):
                p.governor_scale, p.governor_bandwidth, p.governor_rate_limit)
         st.clock = path.state()
     return ref
+
+
+def at_stroke_end(th3, stroke, band):
+    """
+    Return True when theta3 is within band of an end of [0, stroke] (and band > 0).
+
+    There the end stop, not tau_3, sets the force: the force integral holds
+    (integral_stop_band), as it does while tau_3 saturates.
+    """
+    return band > 0.0 and (th3 < band or th3 > stroke - band)
 
 
 def limit_traction(tau, st, q, q_dot, wheel_rates, h, g, p):
@@ -303,7 +321,7 @@ class ForceMotionLaw:
         """Return the five efforts [tau_l, tau_r, tau_1, tau_2, tau_3] for meas."""
         p, g, ref, st = self._p, self.geometry, self.reference, self.state
         t, q, q_dot, f = _read(meas)
-        ref = self._reference = start_of_step(ref, st, p, q, q_dot, t)
+        ref = self._reference = start_of_step(ref, st, p, q, q_dot, t, g)
         h = self.dt if st.t_prev is None else clip(t - st.t_prev, 0.0, 10.0 * self.dt)
         st.t_prev = t
         if p.force_filter_cutoff > 0.0:
@@ -341,7 +359,8 @@ class ForceMotionLaw:
             tau = limit_traction(tau, st, q, q_dot, meas.wheel_rates, h, g, p)
             wheel_sat = wheel_sat or st.traction < 1.0
         eta, mu, vt, force_integral = integrate_filters(               # explicit Euler
-            h, st.eta, eta_dot, mu, u_t, vt, vt_dot, st.force_integral, e_lam, in_contact,
+            h, st.eta, eta_dot, mu, u_t, vt, vt_dot, st.force_integral, e_lam,
+            in_contact and not at_stroke_end(q[5], g.stroke, p.integral_stop_band),
             approaching, arm_sat, tau_unsat[4], p)
         c_hat, w1, w2, omega_hat = integrate_estimates(
             h, c_hat, c_hat_dot, leak, w1, w2, (0.0, 0.0) if general else w_hat_dot,

@@ -185,7 +185,8 @@ def law_from_values(values):
                              values['desired.tracker_min_yaw_rate'])
     geometry = Geometry(d=r['arm_offset'], l=r['half_axle'], r=r['wheel_radius'],
                         l1=r['l1'], l2=r['l2'], arm_base_height=r['arm_base_height'],
-                        tip_length=r['tool_length'], tool_mass=r['tool_mass'])
+                        tip_length=r['tool_length'], tool_mass=r['tool_mass'],
+                        stroke=r['stroke'])
     try:
         surface = surface_model(values['surface.model'], values['surface.center_x'],
                                 values['surface.center_y'], values['surface.terms'])

@@ -499,10 +499,12 @@ def control_efforts(sigma, weight, a11, s3, j2, u, e_lam, force_integral, in_con
     f0 = -weight * sg0 - ks0 * sg0 - a11 + j2_0 * normal_cmd - th0    # A1 = (a11, s3) (39)
     f1 = -weight * sg1 - ks1 * sg1 - s3 + j2_1 * normal_cmd - th1
     kb = g.r / (2.0 * g.l)                                             # B2^-1: 2x2 base block
+    cap = p.arm_weight_max                                             # change 24; 0: none
+    wa = weight if cap <= 0.0 or weight <= cap else cap
     return ((-kb * f0 + kb * (zeta2 + g.l) * f1, kb * f0 - kb * (zeta2 - g.l) * f1,
-             -weight * sg2 - ks2 * sg2 + j2_2 * normal_cmd - th2,
-             -weight * sg3 - ks3 * sg3 + j2_3 * normal_cmd - th3,
-             -weight * sg4 - ks4 * sg4 + j2_4 * normal_cmd - th4),
+             -wa * sg2 - ks2 * sg2 + j2_2 * normal_cmd - th2,
+             -wa * sg3 - ks3 * sg3 + j2_3 * normal_cmd - th3,
+             -wa * sg4 - ks4 * sg4 + j2_4 * normal_cmd - th4),
             out_of_contact, approaching)
 
 

@@ -119,6 +119,9 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          paper=0.0),
     Spec('leak_floor', 'double', 0.01, 0.0, 10.0,
          'floor added to the leakage h_i = 1/(1+t)^2 of (43)', paper=0.0),
+    Spec('arm_weight_max', 'double', 100.0, 0.0, 1e9,
+         'largest weight of the robust term -weight sigma of (38) on the arm coordinates '
+         'theta1, theta2, theta3 (the base entries keep all of it); 0 = no cap', paper=0.0),
     # Force loop.
     Spec('k_lambda', 'double', 0.5, 0.0, 1e3, 'K_lambda: force error feedback of (38)',
          paper=0.5),
@@ -126,6 +129,9 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          'K_vartheta: rate of the force filter (29) on the arm coordinates', paper=0.01),
     Spec('k_force_integral', 'double', 2.0, 0.0, 1e3,
          'integral gain on the force error along the estimated normal (1/s)', paper=0.0),
+    Spec('integral_stop_band', 'double', 0.002, 0.0, 1.0,
+         'the force integral holds while theta3 is within this distance (m) of an end of '
+         'its stroke; 0 = never', paper=0.0),
     Spec('force_filter_cutoff', 'double', 0.0, 0.0, 1e4,
          'cutoff (Hz) of a first-order low-pass on the measured contact force; 0 = off',
          paper=0.0),
@@ -174,6 +180,9 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          'start maneuver: top yaw rate of its turns in place (rad/s)', live=False),
     Spec('start_yaw_accel', 'double', 1.0, 1e-6, 100.0,
          'start maneuver: largest yaw acceleration (rad/s^2)', live=False),
+    Spec('start_stroke_margin', 'double', 0.03, 0.0, 1.0,
+         'start stroke check: stroke (m) to keep from each end of theta3 along the maneuver',
+         live=False),
     # Traction (docs/theory.md, change 19; mobman_control.traction).
     Spec('slip_threshold', 'double', 0.3, 1e-6, 100.0,
          'traction: wheel slip (m/s, wheel rim speed against the ground under it) that '
@@ -217,6 +226,10 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
     Spec('tool_inertia', 'bool', True,
          description="put the tool's centripetal inertia m (w x v_tip) back into the "
          'measured contact force', paper=False),
+    Spec('start_stroke_check', 'bool', True, live=False,
+         description='start maneuver: when the estimated surface predicts that the planned '
+         'turns take theta3 past start_stroke_margin of a stroke end, take the other facing '
+         'or a turn the other way, whichever keeps the most stroke', paper=False),
     Spec('start_maneuver', 'bool', True, live=False,
          description="plan the reference from the robot's first measured state onto the "
          "path's start (brake, turn, drive, turn; then the path from rest) instead of "

@@ -43,6 +43,7 @@ already on the path's start pose at its start velocity gets no maneuver.
 from collections import namedtuple
 import math
 
+from .kinematics import tip_position
 from .kinematics import wrap_angle
 from .paths import _check
 from .paths import Delayed
@@ -50,6 +51,7 @@ from .paths import Path
 from .paths import ramp_profile
 from .paths import ramp_state
 from .paths import RampedIn
+from .surface_models import estimated_height
 
 #: Limits of the maneuver: forward speed (m/s), acceleration (m/s^2), yaw rate (rad/s),
 #: yaw acceleration (rad/s^2).
@@ -156,55 +158,132 @@ def on_path(path, t, pose, v0, w0):
             and abs(v0 - v) <= tol[2] and abs(w0 - w) <= tol[3])
 
 
-def plan_pieces(start_pose, v0, w0, t0, target, limits):
-    """
-    Return the pieces from the robot's (pose, v0, w0) at t0 to rest on the target pose.
+def _turns(short):
+    """Return the two ways of a turn whose wrapped angle is short: short first."""
+    if short == 0.0:
+        return (0.0,)
+    return short, short - math.copysign(2.0 * math.pi, short)
 
-    The headings are unwrapped so that the last piece ends on target[2]
-    exactly: the robot's heading enters as the angle of its class nearest the
-    plan (only its sine and cosine matter to the law).
+
+def _plans(start_pose, v0, w0, t0, target, limits, every):
+    """
+    Yield the candidate piece lists onto target, the default first (plan_pieces).
+
+    every False: the default only (toward or away from the start, whichever
+    turns less; each turn the shorter way). every True: then the other
+    facing, and each turn either way.
     """
     x, y, th = start_pose
-    pieces = []
+    head = []
     cursor = (t0, x, y, th)
     if v0 != 0.0 or w0 != 0.0:
         T = max(0.5 * math.pi * abs(v0) / limits.accel,
                 0.5 * math.pi * abs(w0) / limits.yaw_accel)
-        pieces.append(_Piece('brake', t0, T, x, y, th, v0, w0, 0.0))
-        cursor = _end(pieces[-1])
+        head.append(_Piece('brake', t0, T, x, y, th, v0, w0, 0.0))
+        cursor = _end(head[-1])
     dx, dy = target[0] - cursor[1], target[1] - cursor[2]
     distance = math.hypot(dx, dy)
-    if distance > NEAR:
-        facing = math.atan2(-dx, dy)              # the heading whose forward axis is (dx, dy)
-        turn = wrap_angle(facing - cursor[3])
-        sign = 1.0
-        if abs(turn) > 0.5 * math.pi:             # back onto it: the smaller turn
-            turn, sign = wrap_angle(turn + math.pi), -1.0
-        if turn != 0.0:
-            pieces.append(_moved('turn', cursor, turn, limits.yaw_rate, limits.yaw_accel))
-            cursor = _end(pieces[-1])
-        pieces.append(_moved('drive', cursor, sign * distance, limits.speed, limits.accel))
-        cursor = _end(pieces[-1])
-    turn = wrap_angle(target[2] - cursor[3])
+    facing = math.atan2(-dx, dy)                  # the heading whose forward axis is (dx, dy)
+    toward = wrap_angle(facing - cursor[3])
+    sign = -1.0 if abs(toward) > 0.5 * math.pi else 1.0   # back onto it: the smaller turn
+    ways = [sign, -sign] if every and distance > NEAR else [sign]
+    for sign in ways:
+        first = toward if sign > 0.0 else wrap_angle(toward + math.pi)
+        for turn in (_turns(first) if every else _turns(first)[:1]):
+            if distance <= NEAR and turn != first:
+                continue
+            pieces, at = list(head), cursor
+            if distance > NEAR:
+                if turn != 0.0:
+                    pieces.append(_moved('turn', at, turn, limits.yaw_rate, limits.yaw_accel))
+                    at = _end(pieces[-1])
+                pieces.append(_moved('drive', at, sign * distance, limits.speed, limits.accel))
+                at = _end(pieces[-1])
+            last = wrap_angle(target[2] - at[3])
+            for turn2 in (_turns(last) if every else _turns(last)[:1]):
+                yield _finish(pieces, at, turn2, target, (t0, x, y, th), limits)
+
+
+def _finish(pieces, at, turn, target, start, limits):
+    """Return pieces with the last turn (or a hold), headings shifted to end on target[2]."""
+    pieces = list(pieces)
     if turn != 0.0:
-        pieces.append(_moved('turn', cursor, turn, limits.yaw_rate, limits.yaw_accel))
+        pieces.append(_moved('turn', at, turn, limits.yaw_rate, limits.yaw_accel))
     elif not pieces:                              # at rest, heading on, position near
+        t0, x, y, th = start
         pieces.append(_Piece('hold', t0, HOLD, x, y, th, 0.0, 0.0, 0.0))
     shift = target[2] - _end(pieces[-1])[3]       # a whole number of turns, to float noise
     return [p._replace(th=p.th + shift) for p in pieces]
 
 
+def _worst(pieces, margin, samples=16):
+    """Return the least margin(x, y, th) over the poses of the pieces, sampled."""
+    worst = math.inf
+    for p in pieces:
+        for i in range(samples + 1):
+            x, y, th = _STEPS[p.kind](p.T * i / samples, p)[:3]
+            worst = min(worst, margin(x, y, th))
+    return worst
+
+
+def stroke_margin(q, g, surface, w_hat, arm, keep):
+    """
+    Return margin(x, y, theta): the stroke the base at that pose leaves, predicted (m).
+
+    The tip touches the estimated surface (surface_models.estimated_height,
+    W_hat = w_hat, through the tip of q, the measured state at the first
+    step) with the arm at arm = (theta1_d, theta2_d): the stroke that puts
+    the tip there is theta3 = (h_a + 2 l1 - z_hat(chi_x, chi_y)) / sin theta2
+    - 2 l2 - l_tip (the tip formula, kinematics.tip_position; chi_x, chi_y
+    taken at the measured theta3). The margin is its distance to the nearer
+    end of [0, g.stroke], less keep.
+    """
+    z_hat = estimated_height(surface, tuple(w_hat), tuple(tip_position(q, g)))
+    th1, th2 = arm
+    s2 = math.sin(th2)
+    top = g.arm_base_height + 2.0 * g.l1
+    fixed = 2.0 * g.l2 + g.tip_length
+
+    def margin(x, y, th):
+        tip = tip_position((x, y, th, th1, th2, q[5]), g)
+        th3 = (top - z_hat(tip[0], tip[1])) / s2 - fixed
+        return min(th3, g.stroke - th3) - keep
+    return margin
+
+
+def plan_pieces(start_pose, v0, w0, t0, target, limits, margin=None):
+    """
+    Return the pieces from the robot's (pose, v0, w0) at t0 to rest on the target pose.
+
+    The headings are unwrapped so that the last piece ends on target[2]
+    exactly: the robot's heading enters as the angle of its class nearest the
+    plan (only its sine and cosine matter to the law). margin: None, or a
+    function (x, y, theta) -> the predicted stroke margin (m, negative out of
+    the stroke) of the base at that pose (start_stroke_margin). When the
+    default plan's least margin is negative, the candidate with the largest
+    least margin is taken instead (the other facing, a turn the longer way;
+    the earlier candidate on a tie).
+    """
+    plans = _plans(start_pose, v0, w0, t0, target, limits, False)
+    default = next(plans)
+    if margin is None or _worst(default, margin) >= 0.0:
+        return default
+    scored = [(_worst(p, margin), -k, p) for k, p in
+              enumerate(_plans(start_pose, v0, w0, t0, target, limits, True))]
+    return max(scored, key=lambda s: s[:2])[2]
+
+
 class StartManeuver(Path):
     """The planned pieces from the robot's first state, then the path (delayed to join)."""
 
-    def __init__(self, path, start_pose, v0, w0, t0, limits):
-        """Plan from the robot's pose (x, y, theta), v0, omega0 at t0 onto path."""
+    def __init__(self, path, start_pose, v0, w0, t0, limits, margin=None):
+        """Plan from the robot's pose (x, y, theta), v0, omega0 at t0 onto path (plan_pieces)."""
         for key, value in zip(StartLimits._fields, limits):
             _check(f'start_{key}', value, positive=True)
         self.task = path
         inner = path if starts_at_rest(path) else RampedIn(path, ramp_time(path, limits))
         start = inner.pose(0.0)
-        self.pieces = plan_pieces(start_pose, v0, w0, t0, start, limits)
+        self.pieces = plan_pieces(start_pose, v0, w0, t0, start, limits, margin)
         self.t_start = float(t0)
         end = _end(self.pieces[-1])
         self.t_join = end[0]
@@ -260,13 +339,13 @@ class StartManeuver(Path):
         return self.joined.acceleration(t) if s is None else s[5:7]
 
 
-def plan_start(path, pose, v0, w0, t0, limits):
+def plan_start(path, pose, v0, w0, t0, limits, margin=None):
     """
     Return the path the law tracks from a robot at pose, moving at (v0, w0), at t0.
 
     path itself when the robot is on the path's state at t0 (within ON_PATH);
-    else a StartManeuver onto the path's start.
+    else a StartManeuver onto the path's start (margin: see plan_pieces).
     """
     if on_path(path, t0, pose, v0, w0):
         return path
-    return StartManeuver(path, pose, v0, w0, t0, limits)
+    return StartManeuver(path, pose, v0, w0, t0, limits, margin)

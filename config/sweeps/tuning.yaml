@@ -58,3 +58,11 @@ groups:
       set: [governor_deadband=0.02, governor_scale=0.1]
     - name: 0.1, 0.5
       set: [governor_deadband=0.1, governor_scale=0.5]
+  arm robust weight (arm_weight_max):
+    - name: default (100)
+    - name: 'off'
+      set: [arm_weight_max=0.0]
+    - name: '30'
+      set: [arm_weight_max=30.0]
+    - name: '300'
+      set: [arm_weight_max=300.0]

@@ -244,3 +244,20 @@ def test_c_hat_min_above_c_hat_max_is_refused():
     """The cross-parameter rule names the key."""
     with pytest.raises(ConfigError, match='c_hat_min'):
         make_config({'c_hat_min': 5.0, 'c_hat_max': 2.0})
+
+
+@pytest.mark.parametrize('th3, held', [(0.001, True), (0.1, False), (0.299, True)])
+def test_the_force_integral_holds_on_a_stroke_end(th3, held):
+    """In contact within integral_stop_band of 0 or the stroke, the integral does not move."""
+    q = np.array([2.0, 0.0, 0.0, 0.5 * math.pi, 0.5 * math.pi, th3])
+    force = np.array([0.0, 0.0, 25.0])                    # 15 N over lambda_d = 10 N
+    moved = {}
+    for band in (0.002, 0.0):
+        law = ForceMotionLaw(make_config({'integral_stop_band': band,
+                                          'start_maneuver': False}),
+                             G, Reference.circle(), 0.001)
+        for k in range(3):
+            law.step(Measurement(t=0.001 * k, q=q, q_dot=np.zeros(6), force=force))
+        moved[band] = law.force_integral != 0.0
+    assert moved[0.0]
+    assert moved[0.002] == (not held)

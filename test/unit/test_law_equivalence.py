@@ -42,16 +42,20 @@ RTOL = 1e-9
 ATOL = 1e-9
 # The contact-loss mode, the lower bound on c_hat, the force filter, the
 # tool's inertia, the start maneuver, the pose tracker under auto, the
-# traction limit and the reference governor came after the frozen reference:
-# they are off in every comparison here (test_law.py, test_law_terms.py,
-# test_start_maneuver.py, test_traction.py and test_governor.py test them).
+# traction limit, the reference governor, the start's stroke check, the
+# integral's hold at a stroke end and the cap on the arm's robust weight came
+# after the frozen reference: they are off in every comparison here
+# (test_law.py, test_law_terms.py, test_start_maneuver.py, test_traction.py
+# and test_governor.py test them).
 AFTER_REFERENCE = {'contact_loss_mode': False, 'c_hat_min': 0.0, 'force_filter_cutoff': 0.0,
                    'tool_inertia': False, 'start_maneuver': False, 'auto_pose_tracker': False,
-                   'traction_control': False, 'reference_governor': False}
+                   'traction_control': False, 'reference_governor': False,
+                   'start_stroke_check': False, 'integral_stop_band': 0.0,
+                   'arm_weight_max': 0.0}
 SWITCHES = tuple(s.name for s in LAW_SCHEMA if s.type == 'bool'
                  and s.name not in ('contact_loss_mode', 'tool_inertia', 'start_maneuver',
                                     'auto_pose_tracker', 'traction_control',
-                                    'reference_governor'))
+                                    'reference_governor', 'start_stroke_check'))
 STATES = ('eta', 'mu', 'vartheta', 'force_integral', 'c_hat', 'w_hat', 'omega_hat',
           'alpha_hat', 't_prev')
 TELEMETRY = ('e', 'e_arm', 'eta', 'force', 'force_error', 'w_hat', 'c_hat', 'omega_hat',

@@ -386,6 +386,24 @@ def test_control_efforts_map_back_through_b2():
         _close(tau[2:], f[2:])
 
 
+def test_the_arm_takes_the_robust_weight_up_to_its_cap_the_base_all_of_it():
+    """arm_weight_max caps the weight on theta1, theta2, theta3 of (38) only; 0: no cap."""
+    rng = np.random.default_rng(14)
+    for k in range(200):
+        cap = 0.8 if k % 2 else 0.0
+        p = DEFAULT.replace(arm_weight_max=cap)
+        (q, zeta2, sigma, weight, a11, s3, j2, u, e_lam, f_int,
+         tau_h) = _control_inputs(rng)
+        tau = terms.control_efforts(
+            tuple(sigma), weight, a11, s3, tuple(j2), tuple(u), e_lam, f_int, True, 0.5,
+            1e-3, tuple(tau_h), zeta2, REF.force, G, p)[0]
+        normal = -REF.force + p.k_lambda * e_lam + p.k_force_integral * f_int
+        w = np.array([weight, weight] + [min(weight, cap) if cap else weight] * 3)
+        f = (-(w + np.array(p.k_sigma)) * sigma - [a11, s3, 0.0, 0.0, 0.0]
+             + j2 * normal - tau_h)
+        _close(kin.input_matrix(q, G) @ np.array(tau), f, 1e-10)
+
+
 def test_contact_loss_mode_starts_after_its_delay():
     rng = np.random.default_rng(12)
     p = DEFAULT.replace(force_integral=False)

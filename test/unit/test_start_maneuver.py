@@ -45,12 +45,16 @@ from mobman_control.paths import Waypoints
 from mobman_control.reference import entered
 from mobman_control.reference import Reference
 from mobman_control.reference import start_limits
+from mobman_control.start_maneuver import _STEPS
+from mobman_control.start_maneuver import _worst
 from mobman_control.start_maneuver import NEAR
 from mobman_control.start_maneuver import plan_start
 from mobman_control.start_maneuver import RAMP_PEAK
 from mobman_control.start_maneuver import ramp_time
 from mobman_control.start_maneuver import StartLimits
 from mobman_control.start_maneuver import StartManeuver
+from mobman_control.start_maneuver import stroke_margin
+from mobman_control.surface_models import Paraboloid
 from mobman_sim.robot_description import generate_urdf
 from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import paper_scenario_path
@@ -239,3 +243,98 @@ def test_the_pose_tracker_runs_until_the_path_is_at_its_own_pace():
     c, s = math.cos(1.0), math.sin(1.0)
     assert before[2] == pytest.approx((2.0 - x_d) * c + (0.0 - y_d) * s)
     assert after[2] == pytest.approx(2.0 * c)
+
+
+# -- the stroke check (start_stroke_check) --------------------------------------------
+
+STEEP = 0.064                        # the envelope's lhs-09: alpha 0.064, circle R 2.33
+LHS09 = {'path': Circle(0.0, 0.0, 2.328, 0.887), 'pose': (2.3634, 0.2126, -2.58), 'v0': -0.214}
+
+
+def steep_margin(pose, alpha=STEEP, keep=0.0, th3=0.1):
+    """Return stroke_margin of a robot at pose, stroke th3, arm down, on alpha's paraboloid."""
+    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, th3)
+    return stroke_margin(q, Geometry(), Paraboloid(), (alpha, alpha),
+                         (math.pi / 2, math.pi / 2), keep)
+
+
+def test_the_stroke_margin_follows_the_surface_under_the_tip():
+    """Arm down, the tip is d ahead of the axle: theta3 changes by the height it crosses."""
+    g = Geometry()
+    margin = steep_margin((2.0, 0.0, 0.0), keep=0.01)       # the tip at (2.0, 0.5)
+    assert margin(2.0, 0.0, 0.0) == pytest.approx(0.1 - 0.01)
+    # Facing the centre (heading pi/2): the tip at (1.5, 0), higher by alpha (4.25 - 2.25).
+    rise = STEEP * ((2.0 ** 2 + g.d ** 2) - (2.0 - g.d) ** 2)
+    assert margin(2.0, 0.0, math.pi / 2) == pytest.approx(0.1 - rise - 0.01)
+    # Facing out: lower, theta3 = 0.1 + drop, still nearer 0 than 0.3 here.
+    drop = STEEP * ((2.0 + g.d) ** 2 - (2.0 ** 2 + g.d ** 2))
+    assert margin(2.0, 0.0, -math.pi / 2) == pytest.approx(
+        min(0.1 + drop, g.stroke - 0.1 - drop) - 0.01)
+
+
+def least_margin(pieces, margin):
+    """Return the least margin over the poses of pieces, finely sampled."""
+    return min(margin(*_STEPS[p.kind](p.T * i / 200, p)[:3]) for p in pieces
+               for i in range(201))
+
+
+def test_a_plan_that_leaves_the_stroke_is_replaced_by_one_that_keeps_it():
+    """lhs-09: the default's last turn sweeps the tip over the inner, higher side."""
+    path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
+    margin = steep_margin(pose, keep=0.01)
+    default = plan_start(path, pose, v0, 0.0, 0.0, LIMITS)
+    checked = plan_start(path, pose, v0, 0.0, 0.0, LIMITS, margin)
+    assert least_margin(default.pieces, margin) < 0.0
+    assert least_margin(checked.pieces, margin) > 0.0
+    assert [p.kind for p in checked.pieces] == ['brake', 'turn', 'drive', 'turn']
+    # It still joins the path's start, at rest, on its heading.
+    xs, ys, ths = checked.joined.inner.pose(0.0)
+    xe, ye, the = checked.pose(checked.t_join - 1e-9)
+    assert math.hypot(xe - xs, ye - ys) < 1e-6 and abs(the - ths) < 1e-6
+
+
+def test_a_plan_within_the_stroke_is_kept():
+    """A margin the default keeps (a flat surface) leaves the plan as without the check."""
+    path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
+    flat = steep_margin(pose, alpha=1e-4, keep=0.01)
+    default = plan_start(path, pose, v0, 0.0, 0.0, LIMITS)
+    assert plan_start(path, pose, v0, 0.0, 0.0, LIMITS, flat).pieces == default.pieces
+
+
+@pytest.mark.parametrize('name', sorted(PATHS))
+@settings(max_examples=examples(30), deadline=None)
+@given(start=starts, alpha=st.floats(0.0, 0.1))
+def test_the_checked_plan_joins_the_path_and_keeps_at_least_the_defaults_stroke(
+        name, start, alpha):
+    """Whatever the candidate taken, it begins on the robot and ends on the start at rest."""
+    path = PATHS[name]
+    offset, direction, heading, v0, w0, t0 = start
+    pose = start_of(path, offset, direction, heading, v0, w0)
+    margin = steep_margin(pose, alpha=alpha, keep=0.03)
+    default = plan_start(path, pose, v0, w0, t0, LIMITS)
+    m = plan_start(path, pose, v0, w0, t0, LIMITS, margin)
+    x, y, th = m.pose(t0)
+    assert math.hypot(x - pose[0], y - pose[1]) < 1e-9
+    assert m.velocity(t0) == pytest.approx((v0, w0), abs=1e-12)
+    xs, ys, ths = m.joined.inner.pose(0.0)
+    xe, ye, the = m.pose(m.t_join - 1e-9)
+    assert math.hypot(xe - xs, ye - ys) < 1e-6 and abs(the - ths) < 1e-6
+    assert max(abs(r) for r in m.velocity(m.t_join - 1e-9)) < 1e-6
+    if m.pieces != default.pieces:                        # replaced: the default fell short
+        assert _worst(default.pieces, margin) < 0.0
+        assert _worst(m.pieces, margin) >= _worst(default.pieces, margin)
+
+
+def test_the_law_checks_the_stroke_only_with_its_switch():
+    """start_stroke_check picks the other plan from lhs-09's start; off, the default."""
+    path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
+    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
+    q_dot = (-v0 * math.sin(pose[2]), v0 * math.cos(pose[2]), 0.0, 0.0, 0.0, 0.0)
+    plans = {}
+    for check in (True, False):
+        config = make_config({'start_stroke_check': check, 'surface_initial': STEEP})
+        law = make_law(config, Geometry(), Reference(path=path), 0.001)
+        law.step(measurement(q, q_dot))
+        plans[check] = law.reference.path.inner.pieces        # under the governed clock
+    assert plans[False] == plan_start(path, pose, v0, 0.0, 0.0, LIMITS).pieces
+    assert plans[True] != plans[False]
