@@ -104,6 +104,10 @@ controller:
     governor_bandwidth: 2.0
     # reference governor: largest change of the reference's rate (1/s)
     governor_rate_limit: 0.5
+    # reference governor: a base farther than this (m) from its reference gets a new start maneuver from where it is onto the task where its reference had got to; 0 = never
+    replan_distance: 0.5
+    # reference governor: the least time (s) between two planned starts
+    replan_hold: 3.0
     # clip efforts to effort_limits (wheels together, keeping their ratio) with anti-windup on every integrator
     saturate_efforts: true
     # bound eta, the forward speed and the lateral acceleration of the reference

@@ -103,6 +103,42 @@ class Governed(Path):
         return r * r * a + self.rate_dot * v, r * r * w_dot + self.rate_dot * w
 
 
+class Resumed(Path):
+    """
+    The task continued from its own time s0: q_d(t) = task(s0 + t) (change 25).
+
+    What a start maneuver re-planned from a base that is far off is planned
+    onto: the task from where its reference had got to. schedule is the
+    first plan (the path the law entered at its first step), against which
+    reference.Reference.lag measures how far the task runs behind.
+    """
+
+    def __init__(self, task, s0, schedule):
+        """Wrap task from its time s0 (s); schedule: the first plan."""
+        self.task = task
+        self.s0 = float(s0)
+        self.schedule = schedule
+        self.origin = task.origin
+        self.key = ('resumed', type(task).__name__, task.key, self.s0)
+        self.duration = max(task.duration - self.s0, 0.0)
+
+    def span(self):
+        """Return the task's span."""
+        return self.task.span()
+
+    def pose(self, t):
+        """Return the task's pose at s0 + t."""
+        return self.task.pose(self.s0 + t)
+
+    def velocity(self, t):
+        """Return the task's rates at s0 + t."""
+        return self.task.velocity(self.s0 + t)
+
+    def acceleration(self, t):
+        """Return the task's accelerations at s0 + t."""
+        return self.task.acceleration(self.s0 + t)
+
+
 def rate_target(distance, deadband, scale):
     """Return sigma* of the module docstring for the base's distance to its reference (m)."""
     beyond = distance - deadband
@@ -129,10 +165,11 @@ def govern(path, x, y, t, h, deadband, scale, bandwidth, rate_limit):
     Advance a Governed path to t from the base's measured position (x, y).
 
     The distance is taken to the reference of this step at the old rate;
-    the new rate then holds until the next step.
+    the new rate then holds until the next step. Return the distance (m).
     """
     xd, yd, _ = path.pose(t)
-    target = rate_target(math.hypot(x - xd, y - yd), deadband, scale)
-    rate, rate_dot = rate_step(path.rate, target, h, bandwidth, rate_limit)
+    distance = math.hypot(x - xd, y - yd)
+    rate, rate_dot = rate_step(path.rate, rate_target(distance, deadband, scale), h,
+                               bandwidth, rate_limit)
     path.advance(t, rate, rate_dot)
-    return rate
+    return distance

@@ -44,6 +44,7 @@ from .params import Config
 from .reference import entered
 from .reference import governed
 from .reference import Reference
+from .reference import resumed
 from .reference import start_limits
 from .reference import unplanned
 from .start_maneuver import stroke_margin
@@ -146,6 +147,7 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
         if p.reference_governor:
             ref = governed(ref, t)
             st.clock = ref.path.state()
+        st.planned_at = t
         return ref
     path = ref.path
     governing = type(path) is Governed
@@ -156,9 +158,16 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
         st.l_row_prev = st.jcal4_prev = None
     if governing:
         h = t - st.t_prev
-        govern(path, q[0], q[1], t, h if h > 0.0 else 0.0, p.governor_deadband,
-               p.governor_scale, p.governor_bandwidth, p.governor_rate_limit)
-        st.clock = path.state()
+        far = govern(path, q[0], q[1], t, h if h > 0.0 else 0.0, p.governor_deadband,
+                     p.governor_scale, p.governor_bandwidth, p.governor_rate_limit)
+        if st.planned_at is None:                                # a state made elsewhere
+            st.planned_at = t
+        if 0.0 < p.replan_distance < far and t - st.planned_at >= p.replan_hold:
+            ref = resumed(ref, q, q_dot, t, start_limits(p))          # change 25
+            st.planned_at = t
+            if not ref.pose_tracked(p.auto_pose_tracker):
+                st.l_row_prev = st.jcal4_prev = None
+        st.clock = ref.path.state()
     return ref
 
 

@@ -59,6 +59,7 @@ class LawState:
     w_general: Optional[tuple]         # all m entries of W_hat of a polynomial surface, or None
     traction: float = 1.0              # the factor on the wheel torques (traction.py)
     clock: Optional[tuple] = None      # the governed reference clock (t, s, sigma, sigma_dot)
+    planned_at: Optional[float] = None  # when the start was last planned (change 25)
 
     @classmethod
     def initial(cls, config, surface=None):
@@ -80,7 +81,7 @@ class LawState:
             out_of_contact=0.0, force_filtered=None, c_hat=arrays[C_HAT],
             w_hat=arrays[W_HAT], omega_hat=0.0, t_prev=None, l_row_prev=None,
             jcal4_prev=None, q_dot_prev=None, arrays=arrays, w_general=general, traction=1.0,
-            clock=None)
+            clock=None, planned_at=None)
 
     def __getstate__(self):
         """Return the fields for copy and pickle; the four views are rebuilt from arrays."""

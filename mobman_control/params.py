@@ -204,6 +204,12 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          "reference governor: rate (1/s) at which the reference's rate follows its target"),
     Spec('governor_rate_limit', 'double', 0.5, 1e-6, 1e4,
          "reference governor: largest change of the reference's rate (1/s)"),
+    Spec('replan_distance', 'double', 0.5, 0.0, 100.0,
+         'reference governor: a base farther than this (m) from its reference gets a new '
+         'start maneuver from where it is onto the task where its reference had got to; '
+         '0 = never', live=False, paper=0.0),
+    Spec('replan_hold', 'double', 3.0, 0.0, 1e4,
+         'reference governor: the least time (s) between two planned starts', live=False),
     # The fixes over the printed law, each on its own switch.
     Spec('saturate_efforts', 'bool', True, description='clip efforts to effort_limits '
          '(wheels together, keeping their ratio) with anti-windup on every integrator',

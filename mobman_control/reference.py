@@ -34,8 +34,10 @@ from dataclasses import dataclass, field, replace
 import math
 
 from .governor import Governed
+from .governor import Resumed
 from .kinematics import base_velocity
 from .paths import Circle
+from .paths import RampedIn
 from .start_maneuver import plan_start
 from .start_maneuver import StartLimits
 from .start_maneuver import StartManeuver
@@ -120,8 +122,19 @@ class Reference:
         return path.clock(t) if type(path) is Governed else t
 
     def lag(self, t):
-        """Return how far the governed clock runs behind t (s); 0 without one."""
-        return t - self.clock(t)
+        """
+        Return how far the task runs behind its schedule at t (s); 0 without a governor.
+
+        The governed clock's lag behind t; after a re-planned start (change
+        25), the task's time under the first plan less its time now.
+        """
+        path = self.path
+        if type(path) is not Governed:
+            return 0.0
+        given = path.inner.task if isinstance(path.inner, StartManeuver) else path.inner
+        if type(given) is not Resumed:
+            return t - path.clock(t)
+        return task_clock(given.schedule, t) - task_clock(path.inner, path.clock(t))
 
     def zeta(self, t):
         """Return zeta_d and u_d = (u_d1, u_d2) of the chained form, about path.origin."""
@@ -152,15 +165,53 @@ class Reference:
 
 
 def task_path(path):
-    """Return the path a reference was given: the task under a governed clock, a start."""
+    """Return the path a reference was given: under a clock, a start, a re-planned start."""
     if type(path) is Governed:
         path = path.inner
-    return path.task if isinstance(path, StartManeuver) else path
+    if isinstance(path, StartManeuver):
+        path = path.task
+    return path.task if type(path) is Resumed else path
+
+
+def task_clock(path, s):
+    """
+    Return the task's own time at the time s of a planned path (a start, its ramp, a resume).
+
+    0 during a start maneuver; on its ramp-in tau(s) of paths.RampedIn; s0
+    added after a re-planned start.
+    """
+    if isinstance(path, StartManeuver):
+        tau = 0.0
+        if s >= path.t_join:
+            joined = path.joined.inner
+            tau = s - path.t_join
+            if isinstance(joined, RampedIn):
+                tau = max(joined.warp(tau)[0], 0.0)
+        path, s = path.task, tau
+    return path.s0 + s if type(path) is Resumed else s
 
 
 def unplanned(reference):
     """Return reference as it was given: no start maneuver, no clock, no pose tracker for it."""
     return replace(reference, path=task_path(reference.path), start_until=-math.inf)
+
+
+def resumed(reference, q, q_dot, t, limits):
+    """
+    Return reference re-planned from the robot's state at t, on a new governed clock.
+
+    The start maneuver is planned onto the task from the task's present
+    time (change 25): a base far off its reference is brought back by the
+    start's gentle pieces instead of chased. reference's path is Governed.
+    """
+    path = reference.path
+    given = path.inner.task if isinstance(path.inner, StartManeuver) else path.inner
+    schedule = given.schedule if type(given) is Resumed else path.inner
+    task = Resumed(task_path(path), task_clock(path.inner, path.clock(t)), schedule)
+    v0, w0 = base_velocity(q, q_dot)
+    planned = plan_start(task, (q[0], q[1], q[2]), v0, w0, t, limits)
+    until = planned.t_settled if isinstance(planned, StartManeuver) else -math.inf
+    return replace(reference, path=Governed(planned, t), start_until=until)
 
 
 def governed(reference, t):

@@ -35,7 +35,7 @@ cases:
     set: [k_x=2.0, k_theta=3.0]
   - name: k_x 8, k_theta 12
     set: [k_x=8.0, k_theta=12.0]
-  # The start, the base loop, traction, the governed clock and 21-24 (docs/theory.md).
+  # The start, the base loop, traction, the governed clock and 21-25 (docs/theory.md).
   - name: no start maneuver (before 17)
     set: [start_maneuver=false]
   - name: chained loop (before 18)
@@ -56,6 +56,8 @@ cases:
     set: [integral_stop_band=0.0]
   - name: no arm weight cap (before 24)
     set: [arm_weight_max=0.0]
+  - name: no re-planned start (before 25)
+    set: [replan_distance=0.0]
   - name: start_yaw_accel 2
     set: [start_yaw_accel=2.0]
   - name: start_accel 0.5

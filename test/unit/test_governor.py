@@ -21,14 +21,19 @@ from mobman_control.governor import govern
 from mobman_control.governor import Governed
 from mobman_control.governor import rate_step
 from mobman_control.governor import rate_target
+from mobman_control.governor import Resumed
 from mobman_control.kinematics import Geometry
 from mobman_control.law_state import LawState
 from mobman_control.measurement import Measurement
 from mobman_control.params import make_config
 from mobman_control.paths import Circle
 from mobman_control.reference import Reference
+from mobman_control.reference import start_limits
+from mobman_control.reference import task_clock
 from mobman_control.reference import task_path
 from mobman_control.reference import unplanned
+from mobman_control.start_maneuver import plan_start
+from mobman_control.start_maneuver import StartManeuver
 import numpy as np
 import pytest
 
@@ -148,3 +153,54 @@ def test_two_laws_sharing_one_governed_reference_keep_their_own_clocks():
         a.step(_measurement(t, x, y, th))                   # on the path
         b.step(_measurement(t, 2.0, 0.0, math.pi / 2))      # left behind
     assert a.state.clock[2] == 1.0 and b.state.clock[2] < 1.0
+
+
+def test_task_clock_reads_the_task_time_through_a_start_and_a_resume():
+    """0 in the maneuver; on the ramp tau(s); on the task at its pace s - t_join - T/2."""
+    limits = start_limits(make_config({}))
+    start = plan_start(CIRCLE, (2.5, 0.3, 0.0), 0.0, 0.0, 0.0, limits)
+    assert isinstance(start, StartManeuver)
+    assert task_clock(start, 0.5 * start.t_join) == 0.0
+    ramp = start.t_settled - start.t_join
+    s = start.t_settled + 3.0
+    assert task_clock(start, s) == pytest.approx(s - start.t_join - 0.5 * ramp)
+    resumed_task = Resumed(CIRCLE, 4.0, start)
+    assert resumed_task.pose(1.5) == CIRCLE.pose(5.5)
+    assert resumed_task.velocity(1.5) == CIRCLE.velocity(5.5)
+    assert task_clock(resumed_task, 1.5) == 5.5
+    again = plan_start(resumed_task, (0.0, 0.0, 0.0), 0.0, 0.0, 10.0, limits)
+    assert task_path(Governed(again)) == CIRCLE
+    assert task_clock(again, again.t_settled + 1.0) == pytest.approx(
+        4.0 + 1.0 + 0.5 * (again.t_settled - again.t_join))
+
+
+def test_a_base_far_off_gets_a_new_start_from_where_it_is():
+    """replan_distance: the start is re-planned onto the task where its reference had got to."""
+    law = make_law(make_config({'start_maneuver': False}), Geometry(), Reference.circle(),
+                   1e-3)
+    for k in range(4001):                                     # the base never moves
+        law.step(_measurement(k * 1e-3, 2.0, 0.0, math.pi / 2))
+    path = law.reference.path
+    assert type(path) is Governed and isinstance(path.inner, StartManeuver)
+    resumed_task = path.inner.task
+    assert type(resumed_task) is Resumed and resumed_task.task == CIRCLE
+    assert 0.0 < resumed_task.s0 < 3.0                      # the task's time at the re-plan
+    assert law.state.planned_at == pytest.approx(3.0, abs=0.01)   # after replan_hold
+    assert task_path(path) == CIRCLE and law.reference.start_until == path.inner.t_settled
+    assert law.reference.lag(4.0) > 1.0                    # behind the first plan's schedule
+    law.reset()
+    assert law.reference.path == CIRCLE and law.state.planned_at is None
+
+
+def test_no_new_start_when_the_switch_is_off_or_the_base_is_close():
+    off = make_law(make_config({'start_maneuver': False, 'replan_distance': 0.0}), Geometry(),
+                   Reference.circle(), 1e-3)
+    close = make_law(make_config({'start_maneuver': False}), Geometry(), Reference.circle(),
+                     1e-3)
+    for k in range(4001):
+        t = k * 1e-3
+        off.step(_measurement(t, 2.0, 0.0, math.pi / 2))
+        x, y, th = CIRCLE.pose(t)
+        close.step(_measurement(t, x + 0.04, y, th))          # within the deadband
+    assert off.reference.path.inner == CIRCLE and off.state.planned_at == 0.0
+    assert close.reference.path.inner == CIRCLE and close.state.planned_at == 0.0
