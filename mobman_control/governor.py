@@ -59,6 +59,8 @@ class Governed(Path):
         self._t = self._s = float(t0)
         self.rate = 1.0
         self.rate_dot = 0.0
+        self._pose_at = None          # the last pose read, by its s: govern and the law
+        self._pose = None             # both read the pose at the same s every step
 
     def span(self):
         """Return the inner path's span."""
@@ -87,8 +89,11 @@ class Governed(Path):
         self.rate, self.rate_dot = rate, rate_dot
 
     def pose(self, t):
-        """Return the inner pose at s(t)."""
-        return self.inner.pose(self.clock(t))
+        """Return the inner pose at s(t) (kept for the next read at the same s)."""
+        s = self.clock(t)
+        if s != self._pose_at:
+            self._pose_at, self._pose = s, self.inner.pose(s)
+        return self._pose
 
     def velocity(self, t):
         """Return sigma times the inner rates."""
@@ -97,10 +102,12 @@ class Governed(Path):
 
     def acceleration(self, t):
         """Return sigma^2 v'_dot + sigma_dot v' and the same for omega."""
-        s, r = self.clock(t), self.rate
-        v, w = self.inner.velocity(s)
+        s, r, r_dot = self.clock(t), self.rate, self.rate_dot
         a, w_dot = self.inner.acceleration(s)
-        return r * r * a + self.rate_dot * v, r * r * w_dot + self.rate_dot * w
+        if r_dot == 0.0:                  # a steady clock: no sigma_dot v' term to read
+            return r * r * a, r * r * w_dot
+        v, w = self.inner.velocity(s)
+        return r * r * a + r_dot * v, r * r * w_dot + r_dot * w
 
 
 class Resumed(Path):

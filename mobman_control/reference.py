@@ -131,9 +131,9 @@ class Reference:
         path = self.path
         if type(path) is not Governed:
             return 0.0
-        given = path.inner.task if isinstance(path.inner, StartManeuver) else path.inner
+        given = _planned_onto(path)
         if type(given) is not Resumed:
-            return t - path.clock(t)
+            return path.lag(t)
         return task_clock(given.schedule, t) - task_clock(path.inner, path.clock(t))
 
     def zeta(self, t):
@@ -162,6 +162,12 @@ class Reference:
         """Return q_d = (x_d, y_d, theta_d, theta1_d, theta2_d) at t."""
         x, y, th = self.path.pose(t)
         return x, y, th, self.theta1, self.theta2
+
+
+def _planned_onto(governed_path):
+    """Return the path a Governed path's plan enters: its start maneuver's, or its inner."""
+    inner = governed_path.inner
+    return inner.task if isinstance(inner, StartManeuver) else inner
 
 
 def task_path(path):
@@ -205,7 +211,7 @@ def resumed(reference, q, q_dot, t, limits):
     start's gentle pieces instead of chased. reference's path is Governed.
     """
     path = reference.path
-    given = path.inner.task if isinstance(path.inner, StartManeuver) else path.inner
+    given = _planned_onto(path)
     schedule = given.schedule if type(given) is Resumed else path.inner
     task = Resumed(task_path(path), task_clock(path.inner, path.clock(t)), schedule)
     v0, w0 = base_velocity(q, q_dot)
