@@ -53,6 +53,8 @@ from mobman_sim.share import package_file
 from mobman_sim.world import World
 import numpy as np
 
+from .bench_recording import recording_cost
+from .bench_recording import report as recording_report
 from .inputs import InputError
 from .inputs import load_inputs
 from .inputs import usage_error
@@ -507,6 +509,11 @@ def build_parser():
     p.add_argument('--no-dds', action='store_true', help='skip the loop over DDS')
     p.add_argument('--scenario', default=package_file('config', 'scenarios', 'paper.yaml'))
     p.add_argument('--controller', default=package_file('config', 'controller.yaml'))
+    p.add_argument('--recording', type=int, default=None, metavar='ROUNDS',
+                   help='instead: what --bag costs the lockstep loop, over ROUNDS '
+                        'alternated rounds of mobman-demo without and with it')
+    p.add_argument('--duration', type=float, default=10.0,
+                   help='simulated seconds of each --recording run (default 10)')
     p.add_argument('--rss-child', type=float, default=None, help=argparse.SUPPRESS)
     return p
 
@@ -523,14 +530,30 @@ def main(argv=None):
     if args.rss_child is not None:
         _rss_child(scenario_path, controller_yaml, args.rss_child)
         return 0
+    if args.recording is not None:
+        if args.recording < 1 or not args.duration > 0.0:
+            return usage_error('mobman-bench', InputError(
+                '--recording needs at least 1 round and --duration a positive time'))
+        r = recording_cost(args.recording, scenario_path, controller_yaml,
+                           duration=args.duration,
+                           log=lambda line: print(line, file=sys.stderr, flush=True))
+        r['machine'] = machine()
+        print(f'machine: {r["machine"]["nproc"]} cores, {r["machine"]["cpu"]}')
+        print(recording_report(r))
+        _write_json(args.json, r)
+        return 0
     r = bench(scenario_path, controller_yaml, quick=args.quick, dds=not args.no_dds)
     print(report(r))
-    if args.json:
-        with open(args.json, 'w', encoding='utf-8') as f:
+    _write_json(args.json, r)
+    return 0
+
+
+def _write_json(path, r):
+    if path:
+        with open(path, 'w', encoding='utf-8') as f:
             json.dump(r, f, indent=2, allow_nan=False,
                       default=lambda v: None if isinstance(v, float) and math.isnan(v) else v)
             f.write('\n')
-    return 0
 
 
 if __name__ == '__main__':

@@ -41,6 +41,7 @@ import time
 from mobman_control.law_setup import controller_values
 from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
+from mobman_ros.priority import RECORDER_NICENESS
 from mobman_sim.robot_description import generate_urdf
 from mobman_sim.scenario import load_scenario
 from mobman_sim.share import package_file
@@ -266,7 +267,7 @@ class Interrupted(Exception):
 
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
                  progress=False, log_dir=None, sim_params=None, dt=None, recorder=None,
-                 bag=None, exits=None, stop_requested=None):
+                 bag=None, exits=None, stop_requested=None, bag_niceness=0):
     """
     Run ``steps`` lockstep control steps over DDS; return (TopicRecorder, info dict).
 
@@ -275,6 +276,10 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     ``bag_counts`` then holds the messages written per (topic, type), and
     ``bag_lost`` those that never reached the recorder (BagRecorder.lost).
     exits: a dict that gets the nodes' exit statuses once they are stopped.
+    bag_niceness: with a bag, lower this process's CPU priority by this much
+    once the nodes are started (mobman_ros.runtime.yield_cpu: the loop's
+    processes go first; mobman-demo does, by RECORDER_NICENESS; 0, the
+    default, leaves it, for a caller that goes on with other work here).
     stop_requested(): true to end the run early (:class:`Interrupted` is
     raised, after the nodes are stopped and the bag closed).
 
@@ -288,6 +293,10 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     # mobman_ros imports rclpy: only a run over ROS needs it.
     from mobman_ros.graph import run_lockstep
     from mobman_ros.observer import subscribe_rows
+    from mobman_ros.priority import yield_cpu
+
+    def lower():
+        yield_cpu(bag_niceness)
     recorder = TopicRecorder() if recorder is None else recorder
     last_ns = None if dt is None else round((steps - 1) * dt * 1e9)
 
@@ -364,7 +373,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
                                on_period=show_progress if progress else None,
                                settle=truth_on_its_way, node_name='demo_recorder',
                                drain=(lambda ex: drain_bag(ex, bagged[0])) if bag else None,
-                               exits=exits)
+                               exits=exits, started=lower if bag and bag_niceness > 0 else None)
         except TimeoutError:
             raise TimeoutError(f'{recorded()} of {steps} steps in {timeout} s') from None
     finally:
@@ -452,12 +461,19 @@ def build_parser():
     p.add_argument('--bag', action='store_true',
                    help='record every topic of the run into OUT/bag/ (a rosbag2 MCAP bag, '
                    'as ros2 bag record -s mcap writes it; docs/outputs.md)')
+    p.add_argument('--bag-niceness', type=int, default=RECORDER_NICENESS, metavar='N',
+                   help="with --bag, lower the recording process's CPU priority by N "
+                   f'(nice, 0-19; default {RECORDER_NICENESS}) once the nodes run, so that '
+                   'the control loop goes first; 0 keeps it')
     return p
 
 
 def main(argv=None):
     """Run the demo; exit 2 on a configuration error, 1 if the run fails."""
     args = build_parser().parse_args(argv)
+    if not 0 <= args.bag_niceness <= 19:
+        return usage_error('mobman-demo', InputError(
+            f'--bag-niceness: {args.bag_niceness}, expected 0 to 19'))
     try:                              # refused here, naming the key, not in a child
         inputs = load_inputs(args.scenario, args.controller, faults=args.faults)
         scenario, config = inputs.scenario, inputs.config
@@ -504,7 +520,8 @@ def main(argv=None):
                                progress=not args.no_progress and sys.stderr.isatty(),
                                log_dir=args.out, sim_params=sim_params, dt=dt,
                                recorder=streaming, bag=bag, exits=exits,
-                               stop_requested=interruption.requested)
+                               stop_requested=interruption.requested,
+                               bag_niceness=args.bag_niceness)
     except (RuntimeError, TimeoutError, Interrupted) as exc:
         rec.close()
         if interruption.signum is None:

@@ -49,6 +49,10 @@ from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 
+from .priority import NICEST
+from .priority import RECORDER_NICENESS
+from .priority import yield_cpu
+
 #: Queue depth of every recording subscription.
 DEPTH = 10000
 #: Seconds between two takes of the recorder node (well within DEPTH messages).
@@ -394,7 +398,9 @@ class RecorderNode(Node):
 
     Parameters: ``out`` (the bag's folder, new; default rosbag2_<date-time>
     here), ``topics`` (names to record; empty: all), ``discovery_period``
-    (s between two scans of the graph). The bag is closed when the node is
+    (s between two scans of the graph), ``niceness`` (how much the process
+    lowers its CPU priority at start, so that the control loop goes first:
+    mobman_ros.priority; 0 keeps it). The bag is closed when the node is
     destroyed (SIGINT or SIGTERM).
     """
 
@@ -404,9 +410,12 @@ class RecorderNode(Node):
         out = self.declare_parameter('out', '').value or default_bag_name()
         topics = list(self.declare_parameter('topics', ['']).value)
         period = self.declare_parameter('discovery_period', 0.5).value
+        niceness = self.declare_parameter('niceness', RECORDER_NICENESS).value
         topics = [t for t in topics if t] or None
         if period <= 0.0:
             raise ValueError(f'discovery_period: {period} s, expected > 0')
+        if not isinstance(niceness, int) or not 0 <= niceness <= NICEST:
+            raise ValueError(f'niceness: {niceness!r}, expected an integer from 0 to {NICEST}')
         try:
             self.recorder = BagRecorder(self, os.path.abspath(out), topics)
         except BagError as exc:
@@ -417,6 +426,11 @@ class RecorderNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(period, self.recorder.discover, clock=steady)
         self.create_timer(TAKE_PERIOD, self.recorder.take_pending, clock=steady)
+        if niceness:                    # the middleware's threads exist by now
+            now = yield_cpu(niceness)
+            if now is None:
+                self.get_logger().warning(f'niceness: the system refused to lower the '
+                                          f"priority by {niceness}; recording at the loop's")
         self.get_logger().info(f'recording to {out} (MCAP)')
 
     def destroy_node(self):

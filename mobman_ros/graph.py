@@ -123,7 +123,7 @@ def stop(proc, timeout=5.0):
 def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params=None,
                  domain_id=None, sim_params=None, logs=None, timeout=None, on_period=None,
                  settle=None, settle_timeout=2.0, env=None, node_name='lockstep_observer',
-                 drain=None, exits=None):
+                 drain=None, exits=None, started=None):
     """
     Run the two nodes in lockstep, observed, until ``done()``; return {'wall_seconds': ...}.
 
@@ -141,6 +141,8 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
     drain(executor): called once both processes are stopped, before the
     observer's context goes (to take what they sent last: a bag recorder).
     exits: a dict that gets each process's exit status once it is stopped.
+    started(): called once both processes are started (a bag recorder lowers
+    this process's priority then, which the processes do not inherit).
     wall_seconds runs from the simulator's start to the end of settling.
 
     Raises RuntimeError if a process exits or the controller does not come
@@ -180,6 +182,8 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
 
         _spin(executor, controller_up, 0.05)
         spawn('sim', sim_command(scenario_path, params_file=sim_params))
+        if started is not None:
+            started()
         t0 = time.perf_counter()
         deadline = None if timeout is None else time.monotonic() + timeout
 

@@ -289,3 +289,30 @@ def test_the_recorder_node_refuses_a_folder_that_exists(tmp_path):
     assert proc.returncode == 2, output
     assert 'out:' in output and 'exists' in output and 'Traceback' not in output
     assert os.listdir(tmp_path) == ['keep']
+
+
+def test_the_recorder_node_lowers_its_priority_by_niceness(tmp_path):
+    """The niceness parameter (default 5): once it records, its threads run lower."""
+    base = os.getpriority(os.PRIO_PROCESS, 0)
+    proc = _recorder(str(tmp_path / 'rec'), domain_id(12), '-p', 'niceness:=3')
+    try:
+        for line in proc.stdout:
+            if 'recording to' in line:
+                break
+        threads = os.listdir(f'/proc/{proc.pid}/task')
+        assert threads and all(os.getpriority(os.PRIO_PROCESS, int(t)) == min(19, base + 3)
+                               for t in threads)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        output, _ = proc.communicate(timeout=60.0)
+    assert proc.returncode == 0, output
+
+
+@pytest.mark.parametrize('value', ['-1', '20', '2.5'])
+def test_the_recorder_node_refuses_a_niceness_out_of_range(tmp_path, value):
+    """niceness:=-1, 20 or 2.5: one line naming niceness, status 2, no bag."""
+    proc = _recorder(str(tmp_path / 'rec'), domain_id(12), '-p', f'niceness:={value}')
+    output, _ = proc.communicate(timeout=60.0)
+    assert proc.returncode == 2, output
+    assert 'niceness' in output and 'Traceback' not in output
+    assert not (tmp_path / 'rec').exists()

@@ -90,3 +90,20 @@ def test_overrides_go_to_their_side():
         {'k0': 1.5, 'k1': 2}, {'dt': 0.002, 'surface.alpha': 0.07})
     with pytest.raises(InputError, match='KEY=VALUE'):
         split_overrides(['=3'])
+
+
+@pytest.mark.parametrize('niceness', ['-1', '20'])
+def test_demo_refuses_a_bag_niceness_out_of_range(niceness, tmp_path, capsys):
+    """--bag-niceness is a Linux niceness increment, 0 to 19: anything else, exit 2."""
+    assert demo.main(['--bag', '--bag-niceness', niceness, '--out', str(tmp_path),
+                      '--no-figures', '--no-progress']) == 2
+    err = capsys.readouterr().err
+    assert err.startswith('mobman-demo: --bag-niceness') and niceness in err, err
+    assert not (tmp_path / 'bag').exists()
+
+
+@pytest.mark.parametrize('args', [['--recording', '0'], ['--recording', '2', '--duration', '0']])
+def test_bench_refuses_a_recording_run_of_nothing(args, capsys):
+    """mobman-bench --recording: at least one round of a positive duration."""
+    assert bench.main(args) == 2
+    assert capsys.readouterr().err.startswith('mobman-bench: --recording')

@@ -1,0 +1,122 @@
+# Copyright 2026 mobman maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What recording a bag costs the lockstep loop (``mobman-bench --recording N``).
+
+Runs ``mobman-demo`` (the paper scenario over ROS 2, the simulator and the
+controller in their own processes) without a bag, with ``--bag`` as it is
+(the recording process at a lower CPU priority) and with ``--bag
+--bag-niceness 0`` (at the loop's priority), in N rounds whose order rotates,
+and reads each run's own pace
+(``lockstep_rate_hz`` in its metrics.json: steps of the controller's
+``~/state`` per wall second) and the CPU its processes took. The figure of
+merit is the median over the rounds of the with/without ratio of one round,
+so that a change of the machine's load between rounds cancels out as far as
+it can; the bag's count of lost messages (BagRecorder.lost) is summed too.
+Nothing here is asserted: it prints what it measured.
+"""
+
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+
+KINDS = ('without', 'bag', 'bag_same_priority')
+FLAGS = {'without': [], 'bag': ['--bag'], 'bag_same_priority': ['--bag', '--bag-niceness', '0']}
+
+
+def _children_cpu():
+    u = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return u.ru_utime + u.ru_stime
+
+
+def one_run(kind, scenario, controller, duration, domain_id, folder):
+    """Run mobman-demo once; return {'rate_hz', 'cpu_s', 'load'} (or raise RuntimeError)."""
+    out = os.path.join(folder, kind)
+    cmd = [sys.executable, '-m', 'mobman_experiment.demo', '--scenario', scenario,
+           '--controller', controller, '--duration', f'{duration:g}', '--out', out,
+           '--no-figures', '--no-progress', '--domain-id', str(domain_id)]
+    cmd += FLAGS[kind]
+    load = os.getloadavg()[0]
+    before = _children_cpu()
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=60 + 20 * duration)
+    cpu = _children_cpu() - before
+    if done.returncode != 0:
+        raise RuntimeError(f'mobman-demo ({kind}) exited with {done.returncode}: '
+                           f'{done.stderr.strip()[-400:]}')
+    with open(os.path.join(out, 'metrics.json'), encoding='utf-8') as f:
+        m = json.load(f)
+    lost = sum((m.get('bag') or {}).get('lost', {}).values())
+    return {'rate_hz': float(m['lockstep_rate_hz']), 'cpu_s': cpu, 'load': load,
+            'bag_lost': lost}
+
+
+def recording_cost(rounds, scenario, controller, duration=10.0, domain_id=77, log=None):
+    """
+    Return the rounds' runs and their summary.
+
+    Round i runs the kinds in KINDS order rotated by i, reversed when i is odd.
+    """
+    runs = {k: [] for k in KINDS}
+    ratios = {k: [] for k in KINDS[1:]}
+    with tempfile.TemporaryDirectory(prefix='mobman_bench_rec_') as folder:
+        for i in range(rounds):
+            k = i % len(KINDS)
+            order = KINDS[k:] + KINDS[:k]
+            order = order if i % 2 == 0 else tuple(reversed(order))
+            got = {}
+            for kind in order:
+                got[kind] = one_run(kind, scenario, controller, duration, domain_id, folder)
+                runs[kind].append(got[kind])
+            for kind in KINDS[1:]:
+                ratios[kind].append(got[kind]['rate_hz'] / got['without']['rate_hz'])
+            if log is not None:
+                log(f'round {i + 1}/{rounds} (load {got["without"]["load"]:.2f}): '
+                    + ', '.join(f'{kind} {got[kind]["rate_hz"]:.0f} Hz' for kind in KINDS))
+    summary = {'rounds': rounds, 'duration_s': duration,
+               'load_median': statistics.median(r['load'] for k in KINDS for r in runs[k])}
+    for kind in KINDS:
+        summary[kind] = {
+            'rate_hz_median': statistics.median(r['rate_hz'] for r in runs[kind]),
+            'cpu_s_median': statistics.median(r['cpu_s'] for r in runs[kind]),
+            'bag_lost': sum(r['bag_lost'] for r in runs[kind])}
+        if kind in ratios:
+            summary[kind].update(ratio_median=statistics.median(ratios[kind]),
+                                 ratio_min=min(ratios[kind]), ratio_max=max(ratios[kind]))
+    return {'summary': summary, 'ratios': ratios, 'runs': runs}
+
+
+def report(result, goal=0.95):
+    """Return the printed table of recording_cost's result."""
+    s = result['summary']
+    lines = [f'recording cost: {s["rounds"]} rounds of {s["duration_s"]:g} s, '
+             f'load average {s["load_median"]:.2f} (median)',
+             f'  {"run":<34} {"rate (Hz)":>9} {"ratio":>6} {"range":>13} {"CPU (s)":>8} '
+             f'{"lost":>5}']
+    names = {'without': 'without a bag', 'bag': '--bag (recorder niced)',
+             'bag_same_priority': '--bag --bag-niceness 0'}
+    for kind in KINDS:
+        k = s[kind]
+        ratio = f'{k["ratio_median"]:6.3f}' if 'ratio_median' in k else f'{1:6d}'
+        span = (f'{k["ratio_min"]:.3f}-{k["ratio_max"]:.3f}' if 'ratio_min' in k else '')
+        lines.append(f'  {names[kind]:<34} {k["rate_hz_median"]:9.0f} {ratio} {span:>13} '
+                     f'{k["cpu_s_median"]:8.2f} {k["bag_lost"]:5d}')
+    met = s['bag']['ratio_median'] >= goal
+    lines.append(f"  goal: --bag keeps >= {goal:g} of the rate (median of the rounds' "
+                 f'ratios): {"met" if met else "NOT met"}')
+    return '\n'.join(lines)
