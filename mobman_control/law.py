@@ -165,6 +165,7 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
         if 0.0 < p.replan_distance < far and t - st.planned_at >= p.replan_hold:
             ref = resumed(ref, q, q_dot, t, start_limits(p))          # change 25
             st.planned_at = t
+            st.replans += 1
             if not ref.pose_tracked(p.auto_pose_tracker):
                 st.l_row_prev = st.jcal4_prev = None
         st.clock = ref.path.state()

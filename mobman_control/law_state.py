@@ -60,6 +60,7 @@ class LawState:
     traction: float = 1.0              # the factor on the wheel torques (traction.py)
     clock: Optional[tuple] = None      # the governed reference clock (t, s, sigma, sigma_dot)
     planned_at: Optional[float] = None  # when the start was last planned (change 25)
+    replans: int = 0                   # new starts planned since the first (change 25)
 
     @classmethod
     def initial(cls, config, surface=None):
@@ -81,7 +82,7 @@ class LawState:
             out_of_contact=0.0, force_filtered=None, c_hat=arrays[C_HAT],
             w_hat=arrays[W_HAT], omega_hat=0.0, t_prev=None, l_row_prev=None,
             jcal4_prev=None, q_dot_prev=None, arrays=arrays, w_general=general, traction=1.0,
-            clock=None, planned_at=None)
+            clock=None, planned_at=None, replans=0)
 
     def __getstate__(self):
         """Return the fields for copy and pickle; the four views are rebuilt from arrays."""

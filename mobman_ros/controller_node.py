@@ -632,13 +632,22 @@ class ControllerNode(Node):
             KeyValue(key='parameter_changes_refused', value=str(self._live.refused)),
             KeyValue(key='force_offset', value=self._offset_text()),
             KeyValue(key='reference',
-                     value=self.law.reference.summary(self.law.config.auto_pose_tracker))]
+                     value=self.law.reference.summary(self.law.config.auto_pose_tracker)),
+            KeyValue(key='governor_rate', value=self._governor_rate()),
+            KeyValue(key='start_replans', value=str(self.law.state.replans))]
         if self._last_row is not None:        # the last ~/state row, field by field
             status.values += [KeyValue(key=k, value=v)
                               for k, v in state_key_values(self._last_row)]
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = TimeMsg(sec=now // 1_000_000_000, nanosec=now % 1_000_000_000)
         self._diag_pub.publish(msg)
+
+    def _governor_rate(self):
+        """Return sigma, the governed clock's rate (1: the path's own pace), or why none."""
+        if not self.law.config.reference_governor:
+            return 'off'
+        clock = self.law.state.clock
+        return 'not started' if clock is None else f'{clock[2]:.3g}'
 
     def destroy_node(self):
         """Publish the rows of ~/state still waiting, then destroy the node."""

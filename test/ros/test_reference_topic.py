@@ -136,6 +136,9 @@ def test_the_controller_follows_a_published_path_and_takes_lambda_d_live(run):
     (diag,) = [d for d in user.diagnostics.values() if 'state.lambda_d' in d]
     assert diag['reference'].startswith('delayed (') and 'unicycle loop' in diag['reference']
     assert float(diag['state.y']) == pytest.approx(END[1], abs=0.05)
+    assert controller.law.state.clock is not None            # the path runs on a governed clock
+    assert 0.0 <= float(diag['governor_rate']) <= 1.0
+    assert diag['start_replans'] == '0' and controller.law.state.replans == 0
     # ~/markers: the path being followed and the surface the law estimates, about the tip
     assert spin_until(executor, lambda: len(user.markers) >= 2, 60.0)
     by_ns = {m.ns: m for m in user.markers[-1].markers}

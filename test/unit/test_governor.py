@@ -186,10 +186,12 @@ def test_a_base_far_off_gets_a_new_start_from_where_it_is():
     assert type(resumed_task) is Resumed and resumed_task.task == CIRCLE
     assert 0.0 < resumed_task.s0 < 3.0                      # the task's time at the re-plan
     assert law.state.planned_at == pytest.approx(3.0, abs=0.01)   # after replan_hold
+    assert law.state.replans == 1                           # no second by 4 s: replan_hold
     assert task_path(path) == CIRCLE and law.reference.start_until == path.inner.t_settled
     assert law.reference.lag(4.0) > 1.0                    # behind the first plan's schedule
     law.reset()
     assert law.reference.path == CIRCLE and law.state.planned_at is None
+    assert law.state.replans == 0
 
 
 def test_no_new_start_when_the_switch_is_off_or_the_base_is_close():
@@ -203,4 +205,5 @@ def test_no_new_start_when_the_switch_is_off_or_the_base_is_close():
         x, y, th = CIRCLE.pose(t)
         close.step(_measurement(t, x + 0.04, y, th))          # within the deadband
     assert off.reference.path.inner == CIRCLE and off.state.planned_at == 0.0
+    assert off.state.replans == close.state.replans == 0
     assert close.reference.path.inner == CIRCLE and close.state.planned_at == 0.0
