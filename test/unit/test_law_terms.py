@@ -552,11 +552,11 @@ def test_reset_restores_the_initial_state():
     # every state has moved (the force integral is off in the paper variant; the
     # polynomial surface's W_hat is None on the paper's paraboloid; the traction
     # factor needs wheel speeds, which these measurements do not carry:
-    # test_traction.py resets it; the paper variant has no governed clock:
-    # test_governor.py resets it)
+    # test_traction.py resets it; the paper variant has no governed clock and no
+    # re-planned start: test_governor.py resets them)
     assert set(_states_equal(law.state, LawState.initial(cfg))) == {
         f.name for f in dataclasses.fields(LawState)} - {'force_integral', 'w_general',
-                                                         'traction', 'clock'}
+                                                         'traction', 'clock', 'replans'}
     law.reset()
     assert _states_equal(law.state, LawState.initial(cfg)) == []
     assert _states_equal(law.state, ForceMotionLaw(cfg, G, REF, 1e-3).state) == []
