@@ -223,7 +223,7 @@ controller:
     # what the prismatic joint carries: link 3 and the tool (kg)
     plant.stroke_mass: 0.55
     # the share of the wheels' grip the path's own accelerations may use; the rest is left to the feedback (traction check)
-    plant.grip_share: 0.8
+    plant.grip_share: 0.65
     # the control period dt (s) the law assumes for its first step; later steps use the measured time between states (at most 10 dt)
     control_period: 0.001
     # joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: commands are published in this order, joint states are matched by these names

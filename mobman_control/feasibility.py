@@ -43,8 +43,10 @@ import math
 from .kinematics import tip_position
 
 GRAVITY = 9.81
-#: The share of the wheels' grip a path's own accelerations may use (the check's default).
-GRIP_SHARE = 0.8
+#: The share of the wheels' grip a path's own accelerations may use (the check's default):
+#: over the standard envelope every case whose path asked for more than about 0.66 of
+#: the grip failed, and one at 0.658 passed (docs/reliability.md).
+GRIP_SHARE = 0.65
 
 
 @dataclass(frozen=True)

@@ -37,6 +37,7 @@ import math
 
 import yaml
 
+from .feasibility import GRIP_SHARE
 from .paths import KINDS
 from .reference import TRACKERS
 from .surface_models import MODELS as SURFACE_MODELS
@@ -385,7 +386,7 @@ TASK_SCHEMA = (
           1e-6, 100.0),
     _node('controller', 'plant.stroke_mass', 'double', 0.55,
           'what the prismatic joint carries: link 3 and the tool (kg)', 0.0, 1e4),
-    _node('controller', 'plant.grip_share', 'double', 0.8,
+    _node('controller', 'plant.grip_share', 'double', GRIP_SHARE,
           "the share of the wheels' grip the path's own accelerations may use; the rest is "
           'left to the feedback (traction check)', 0.01, 1.0),
     _node('controller', 'control_period', 'double', 0.001,

@@ -22,6 +22,7 @@ what it ``maps_to`` and how (``mode``)::
 
     duration: 20.0              # s of each run (default 20)
     touch_at_start: true        # surface.c and the sphere's fit band follow the tip
+    initial_stroke_band: 0.05   # theta3(0) moved, where it must be (fit_initial_stroke)
     dimensions:
       surface_alpha: {range: [0.025, 0.075], nominal: 0.05, maps_to: surface.alpha}
       arm_mass: {range: [0.5, 2.0], nominal: 1.0, mode: scale,
@@ -55,6 +56,8 @@ import os
 import sys
 import tempfile
 
+from mobman_control.feasibility import Plant
+from mobman_control.feasibility import stroke_needed
 from mobman_control.kinematics import tip_position
 from mobman_control.law_setup import law_setup
 from mobman_control.params import ConfigError
@@ -65,6 +68,7 @@ from mobman_sim.scenario import scenario_from_dict
 from mobman_sim.scenario import ScenarioError
 from mobman_sim.sensor_faults import Faults
 from mobman_sim.share import package_file
+from mobman_sim.surface import Surface
 import numpy as np
 import yaml
 
@@ -83,7 +87,7 @@ from .runner import run
 from .sweep import SAFE_TILT_RAD
 from .task_check import scenario_reasons
 
-TOP_KEYS = frozenset({'duration', 'touch_at_start', 'dimensions'})
+TOP_KEYS = frozenset({'duration', 'touch_at_start', 'initial_stroke_band', 'dimensions'})
 DIMENSION_KEYS = frozenset({'range', 'choices', 'nominal', 'maps_to', 'mode', 'of',
                             'enabled'})
 MODES = ('value', 'scale', 'ratio', 'steps')
@@ -91,6 +95,10 @@ MODES = ('value', 'scale', 'ratio', 'steps')
 #: the base offset (m) and its direction (rad), the heading (rad) and the forward speed
 #: (m/s); x_dot = -v sin(theta), y_dot = v cos(theta) keep the nonholonomic constraint.
 POSE_TARGETS = ('pose.offset', 'pose.offset_direction', 'pose.heading', 'pose.speed')
+#: What the feasibility check keeps from each end of the stroke (m).
+FEASIBILITY_MARGIN = Plant.margin
+#: What fit_initial_stroke moves beyond the least shift (m): the check compares exactly.
+SHIFT_TOLERANCE = 1e-9
 CLASSES = ('passed', 'failed', 'diverged', 'tipped', 'infeasible', 'error')
 
 #: The pass criteria over the last 5 s: (name, metric, comparison, threshold).
@@ -150,6 +158,7 @@ class Envelope:
     controller_path: str
     controller_defaults: object
     base: dict = dataclasses.field(default_factory=dict)   # --set: {'scenario', 'controller'}
+    stroke_band: float = None        # initial_stroke_band (None: theta3(0) as the scenario's)
 
     @property
     def enabled(self):
@@ -334,6 +343,14 @@ def load_envelope(path, scenario_path=None, controller_path=None, sets=()):
     if not isinstance(touch, bool):
         raise EnvelopeError(f'{path}: touch_at_start: expected true or false, got {touch!r}')
     _, scenario_raw = _read_yaml(scenario_path)
+    band = doc.get('initial_stroke_band')
+    if band is not None:
+        band = _number(band, f'{path}: initial_stroke_band')
+        stroke = float(_dotted(scenario_raw, 'robot.stroke'))
+        if not 0.0 <= band < 0.5 * stroke or not touch:
+            raise EnvelopeError(f'{path}: initial_stroke_band: {band:g} m, expected from 0 '
+                                f'to under half the stroke ({0.5 * stroke:g} m), with '
+                                'touch_at_start: true')
     c_set, s_set = split_overrides(sets)
     try:
         defaults = load_config(controller_path, overrides=dict(c_set))
@@ -343,7 +360,8 @@ def load_envelope(path, scenario_path=None, controller_path=None, sets=()):
                  for name, entry in doc['dimensions'].items())
     _check_targets_once(dims, path)
     env = Envelope(os.path.abspath(path), text, doc, duration, touch, dims, scenario_raw,
-                   controller_path, defaults, {'scenario': s_set, 'controller': c_set})
+                   controller_path, defaults, {'scenario': s_set, 'controller': c_set},
+                   band)
     for case in corner_cases(env, dedupe=False):
         try:
             case_inputs(env, case)
@@ -489,6 +507,50 @@ def touching_surface(scenario):
     return c, min(rho0, rho1), max(rho0, rho1)
 
 
+def _steady_stroke(scenario):
+    """Return (min, max) of the path's theta3 on the surface that touches the tip at t = 0."""
+    c, lo, hi = touching_surface(scenario)
+    surface = dataclasses.replace(scenario.surface, c=c, fit_rho_min=lo, fit_rho_max=hi)
+    geometry, reference, _ = law_setup(scenario)
+    return stroke_needed(reference.path, geometry, reference.theta1, reference.theta2,
+                         Surface(surface).height)
+
+
+def fit_initial_stroke(scenario, band):
+    """
+    Return the theta3(0) of a case: the scenario's, or moved so that the task fits the stroke.
+
+    With the surface put through the tip at t = 0 (touching_surface), the
+    stroke the path needs, [lo, hi], moves with theta3(0) one for one with the
+    stroke vertical (theta2 = pi/2, the paper's: a lower tip at t = 0 lowers
+    the surface everywhere; nearly so otherwise, and the case's feasibility
+    check has the last word). theta3(0) stays as it
+    is when it and [lo, hi] are within the feasibility check's travel (0.01
+    m from each end): every case that fits runs as it would without this.
+    Otherwise it moves by the least amount that puts both at least ``band``
+    from the ends or, where no amount does, at least 0.01 m; where nothing
+    does, it stays (the case is infeasible by its stroke either way). A tip
+    that starts off the path meets a surface at another height: this is the
+    arm's extension an operator would start such a task with.
+    """
+    theta3 = float(scenario.initial.theta3)
+    stroke = float(scenario.robot.stroke)
+    lo, hi = _steady_stroke(scenario)
+
+    def shifts(keep):                       # the least and the most shift allowed
+        return (max(keep - lo, keep - theta3) + SHIFT_TOLERANCE,
+                min(stroke - keep - hi, stroke - keep - theta3) - SHIFT_TOLERANCE)
+
+    up, down = shifts(FEASIBILITY_MARGIN)
+    if up <= 0.0 <= down:
+        return theta3
+    for keep in (band, FEASIBILITY_MARGIN):
+        up, down = shifts(keep)
+        if up <= down:
+            return theta3 + (up if up > 0.0 else down)
+    return theta3
+
+
 def case_overrides(env, case):
     """
     Return {'scenario': ..., 'controller': ..., 'faults': ...} of one case.
@@ -525,6 +587,11 @@ def case_overrides(env, case):
     if env.touch_at_start:
         try:
             scenario = scenario_from_dict(env.scenario_raw, s)
+            if env.stroke_band is not None:
+                theta3 = fit_initial_stroke(scenario, env.stroke_band)
+                if theta3 != scenario.initial.theta3:
+                    s['initial.theta3'] = theta3
+                    scenario = scenario_from_dict(env.scenario_raw, s)
             s['surface.c'], s['surface.fit_rho_min'], s['surface.fit_rho_max'] = \
                 touching_surface(scenario)
         except (ScenarioError, ValueError) as exc:

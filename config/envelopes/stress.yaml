@@ -14,6 +14,10 @@ duration: 20.0
 # simulated sphere fitted from the tip's radius at t = 0 to its radius on the
 # circle: the tip touches the surface at t = 0 in every case.
 touch_at_start: true
+# A tip that starts off the path meets a surface at another height than on it:
+# theta3(0) (the paper's 0.1 m) is moved, where it must be, by the least that
+# keeps it and the path's steady stroke this far (m) from the stroke's ends.
+initial_stroke_band: 0.05
 
 dimensions:
   surface_alpha:

@@ -154,6 +154,77 @@ def test_a_circle_the_stroke_cannot_follow_is_infeasible_and_classified_so():
     assert classify(_metrics(), (ok, why)) == ('infeasible', [])
 
 
+def _pose_case(env, **values):
+    """Return the envelope case of the nominal values with some of them changed."""
+    case = dict(corner_cases(env)[0])
+    case['values'] = dict(case['values'], **values)
+    return case
+
+
+def _scenario_of(env, case):
+    return load_scenario(package_file('config', 'scenarios', 'paper.yaml'),
+                         case_overrides(env, case)['scenario'])
+
+
+def test_the_initial_stroke_stays_where_the_task_fits_it(standard):
+    """The paper's start and a small offset keep theta3(0) = 0.1 m: nothing moves."""
+    for values in ({}, {'initial_offset': 0.1, 'initial_offset_direction': 1.0}):
+        over = case_overrides(standard, _pose_case(standard, **values))['scenario']
+        assert 'initial.theta3' not in over
+
+
+def _moved(standard, **values):
+    """Return (the case's scenario without initial_stroke_band, with it)."""
+    case = _pose_case(standard, **values)
+    unmoved = load_envelope(STANDARD)
+    unmoved.stroke_band = None
+    return _scenario_of(unmoved, case), _scenario_of(standard, case)
+
+
+def test_an_initial_stroke_the_path_could_not_follow_is_moved_into_the_band(standard):
+    """
+    A tip 0.5 m outside the start of a circle on a steep surface: theta3(0) moves out.
+
+    At theta3(0) = 0.1 m the path would need theta3 < 0; theta3(0) moves by the least that
+    puts the path's stroke initial_stroke_band (0.05 m) from the retracted end.
+    """
+    before, after = _moved(standard, surface_alpha=0.075, radius=2.0, initial_offset=0.5,
+                           initial_offset_direction=0.0, initial_heading=0.0)
+    assert before.initial.theta3 == 0.1 and feasible(before)[1].startswith('stroke:')
+    lo, hi = stroke_needed_of(after)
+    assert standard.stroke_band == 0.05 and 0.1 < after.initial.theta3 <= 0.25
+    assert feasible(after) == (True, '')
+    assert lo == pytest.approx(0.05, abs=1e-6) and hi <= 0.25
+
+
+def test_where_the_band_cannot_be_kept_the_check_margin_is(standard):
+    """On the circle of 2.5 m the same start needs more: the path's stroke ends 0.01 m in."""
+    before, after = _moved(standard, surface_alpha=0.075, radius=2.5, initial_offset=0.5,
+                           initial_offset_direction=0.0, initial_heading=0.0)
+    assert not feasible(before)[0] and feasible(after) == (True, '')
+    lo, _ = stroke_needed_of(after)
+    assert lo == pytest.approx(0.01, abs=1e-6) and after.initial.theta3 <= 0.29
+
+
+def test_a_task_no_initial_stroke_can_fit_keeps_the_papers_and_is_infeasible(standard):
+    """At theta3(0) = 0.1 m the path needs -0.26 m: 0.27 m of shift, 0.19 m left above 0.1."""
+    before, after = _moved(standard, surface_alpha=0.075, radius=2.0, initial_offset=0.5,
+                           initial_offset_direction=0.0, initial_heading=-math.pi / 2)
+    assert after.initial.theta3 == 0.1 and after.surface.c == before.surface.c
+    ok, why = feasible(after)
+    assert not ok and why.startswith('stroke:')
+
+
+def stroke_needed_of(scenario):
+    """Return the stroke the scenario's path needs on its surface (the check's numbers)."""
+    from mobman_control.feasibility import stroke_needed
+    from mobman_control.law_setup import law_setup
+    from mobman_sim.surface import Surface
+    geometry, reference, _ = law_setup(scenario)
+    return stroke_needed(reference.path, geometry, reference.theta1, reference.theta2,
+                         Surface(scenario.surface).height)
+
+
 def _write(tmp_path, doc):
     path = tmp_path / 'env.yaml'
     path.write_text(yaml.safe_dump(doc))
@@ -191,6 +262,10 @@ def _dims(**entries):
                              'maps_to': 'k0'})}, 'k0'),
     ({'dimensions': _dims(again={'range': [0.03, 0.07], 'nominal': 0.05,
                                  'maps_to': 'surface.alpha'})}, 'surface.alpha'),
+    ({'dimensions': _dims(), 'initial_stroke_band': 0.2}, 'initial_stroke_band'),
+    ({'dimensions': _dims(), 'initial_stroke_band': 'wide'}, 'initial_stroke_band'),
+    ({'dimensions': _dims(), 'initial_stroke_band': 0.05, 'touch_at_start': False},
+     'initial_stroke_band'),
 ])
 def test_bad_envelope_files_name_the_key(tmp_path, doc, key):
     path = _write(tmp_path, doc)

@@ -78,13 +78,13 @@ def test_traction_counts_the_unloading_by_lambda_d():
 
 
 def test_a_path_may_use_only_its_share_of_the_grip():
-    """14 N against 0.8 of 0.25 (7 g - 10 N) = 11.7 N: refused; at 0.7 rad/s (6.9 N) not."""
+    """14 N against 0.65 of 0.25 (7 g - 10 N) = 9.5 N: refused; at 0.7 rad/s (6.9 N) not."""
     slippery = Plant(**{**PLANT.__dict__, 'friction': 0.25})
-    assert slippery.grip_share == GRIP_SHARE == 0.8
+    assert slippery.grip_share == GRIP_SHARE == 0.65
     why = reasons(Circle(0, 0, 2.0, 1.0), G, HALF_PI, HALF_PI, 10.0, level(Z0 - 0.15),
                   slippery)
     assert len(why) == 1 and why[0].startswith('traction: the path needs 14 N')
-    assert why[0].endswith('of which a path may use 80%')
+    assert why[0].endswith('of which a path may use 65%')
     assert reasons(Circle(0, 0, 2.0, 0.7), G, HALF_PI, HALF_PI, 10.0, level(Z0 - 0.15),
                    slippery) == []
 
