@@ -277,7 +277,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     ``bag_lost`` those that never reached the recorder (BagRecorder.lost).
     exits: a dict that gets the nodes' exit statuses once they are stopped.
     bag_niceness: with a bag, lower this process's CPU priority by this much
-    once the nodes are started (mobman_ros.runtime.yield_cpu: the loop's
+    once the nodes are started (mobman_ros.priority.yield_cpu: the loop's
     processes go first; mobman-demo does, by RECORDER_NICENESS; 0, the
     default, leaves it, for a caller that goes on with other work here).
     stop_requested(): true to end the run early (:class:`Interrupted` is
@@ -296,7 +296,9 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     from mobman_ros.priority import yield_cpu
 
     def lower():
-        yield_cpu(bag_niceness)
+        if yield_cpu(bag_niceness) is None:
+            print(f'mobman-demo: the system refused to lower the priority by {bag_niceness}; '
+                  "recording at the loop's", file=sys.stderr)
     recorder = TopicRecorder() if recorder is None else recorder
     last_ns = None if dt is None else round((steps - 1) * dt * 1e9)
 
