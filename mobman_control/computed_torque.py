@@ -265,7 +265,7 @@ class ComputedTorqueLaw:
         """Return the five efforts [tau_l, tau_r, tau_1, tau_2, tau_3] for meas."""
         p, g, ref, st = self.config, self.geometry, self.reference, self.state
         t, q, q_dot, f = _read(meas)
-        ref = self.reference = start_of_step(ref, st, p, q, q_dot, t)    # change 17
+        ref = self.reference = start_of_step(ref, st, p, q, q_dot, t, g)  # changes 17, 22
         h = self.dt if st.t_prev is None else clip(t - st.t_prev, 0.0, 10.0 * self.dt)
         st.t_prev = t
         if p.force_filter_cutoff > 0.0:

@@ -325,15 +325,18 @@ def test_the_checked_plan_joins_the_path_and_keeps_at_least_the_defaults_stroke(
         assert _worst(m.pieces, margin) >= _worst(default.pieces, margin)
 
 
-def test_the_law_checks_the_stroke_only_with_its_switch():
+@pytest.mark.parametrize('kind', ['adaptive', 'computed_torque'])
+def test_the_law_checks_the_stroke_only_with_its_switch(kind):
     """start_stroke_check picks the other plan from lhs-09's start; off, the default."""
     path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
     q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
     q_dot = (-v0 * math.sin(pose[2]), v0 * math.cos(pose[2]), 0.0, 0.0, 0.0, 0.0)
+    urdf = generate_urdf(load_scenario(paper_scenario_path()).robot)
     plans = {}
     for check in (True, False):
-        config = make_config({'start_stroke_check': check, 'surface_initial': STEEP})
-        law = make_law(config, Geometry(), Reference(path=path), 0.001)
+        config = make_config({'law': kind, 'start_stroke_check': check,
+                              'surface_initial': STEEP})
+        law = make_law(config, Geometry(), Reference(path=path), 0.001, urdf=urdf)
         law.step(measurement(q, q_dot))
         plans[check] = law.reference.path.inner.pieces        # under the governed clock
     assert plans[False] == plan_start(path, pose, v0, 0.0, 0.0, LIMITS).pieces
