@@ -124,6 +124,8 @@ controller:
     tool_inertia: true
     # start maneuver: when the estimated surface predicts that the planned turns take theta3 past start_stroke_margin of a stroke end, take the other facing or a turn the other way, whichever keeps the most stroke
     start_stroke_check: true
+    # start maneuver: keep its accelerations within what the wheels' grip (plant.*) leaves once the surface's push on the tip is held: start_accel and start_yaw_accel scaled down together, to no less than a quarter (change 26)
+    start_grip: true
     # plan the reference from the robot's first measured state onto the path's start (brake, turn, drive, turn; then the path from rest) instead of tracking the path from wherever the robot starts
     start_maneuver: true
     # run the path on a clock that slows down while the base is more than governor_deadband from its reference, so that the base catches up at no more than the path's speed (change 20)
@@ -214,15 +216,15 @@ controller:
     surface.center_y: 0.0
     # polynomial: its terms, out of x2 y2 xy x y in (x - center_x, y - center_y), each with an unknown coefficient
     surface.terms: 'x2 y2'
-    # the whole robot (kg), for the traction check
+    # the whole robot (kg), for the traction check and the start's grip (start_grip)
     plant.mass: 7.05
     # height of the robot's centre of mass (m), for the tipping check
     plant.com_height: 0.7129432624113475
-    # the lowest wheel-ground friction coefficient expected, for the traction check
+    # the lowest wheel-ground friction coefficient expected, for the traction check and the start's grip (start_grip)
     plant.friction: 1.0
     # what the prismatic joint carries: link 3 and the tool (kg)
     plant.stroke_mass: 0.55
-    # the share of the wheels' grip the path's own accelerations may use; the rest is left to the feedback (traction check)
+    # the share of the wheels' grip the path's own accelerations may use, and the start maneuver's (start_grip); the rest is left to the feedback (traction check)
     plant.grip_share: 0.65
     # the control period dt (s) the law assumes for its first step; later steps use the measured time between states (at most 10 dt)
     control_period: 0.001

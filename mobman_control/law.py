@@ -47,7 +47,9 @@ from .reference import Reference
 from .reference import resumed
 from .reference import start_limits
 from .reference import unplanned
+from .start_maneuver import grip_limits
 from .start_maneuver import stroke_margin
+from .start_maneuver import tip_push
 from .surface_models import rate_from_force_general
 from .traction import traction_scale
 from .traction import wheel_slip
@@ -143,7 +145,7 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
                 w = st.w_general if st.w_general is not None else st.w_hat
                 margin = stroke_margin(q, g, ref.surface, w, (ref.theta1, ref.theta2),
                                        p.start_stroke_margin)
-            ref = entered(ref, q, q_dot, t, start_limits(p), margin)
+            ref = entered(ref, q, q_dot, t, gripped_limits(ref, st, p, q, t, g), margin)
         if p.reference_governor:
             ref = governed(ref, t)
             st.clock = ref.path.state()
@@ -163,13 +165,31 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
         if st.planned_at is None:                                # a state made elsewhere
             st.planned_at = t
         if 0.0 < p.replan_distance < far and t - st.planned_at >= p.replan_hold:
-            ref = resumed(ref, q, q_dot, t, start_limits(p))          # change 25
+            ref = resumed(ref, q, q_dot, t, gripped_limits(ref, st, p, q, t, g))  # 25
             st.planned_at = t
             st.replans += 1
             if not ref.pose_tracked(p.auto_pose_tracker):
                 st.l_row_prev = st.jcal4_prev = None
         st.clock = ref.path.state()
     return ref
+
+
+def gripped_limits(ref, st, p, q, t, g):
+    """
+    Return the StartLimits of a start planned now: p's, within the wheels' grip (change 26).
+
+    With p.start_grip, a Geometry g and ref.grip, the accelerations are
+    scaled to what the grip leaves once the push of lambda_d on the tip is
+    held (start_maneuver.grip_limits), the push taken on st's estimated
+    surface where the tip is and where it will be on the reference now.
+    """
+    limits = start_limits(p)
+    if not p.start_grip or g is None or ref.grip is None:
+        return limits
+    w = st.w_general if st.w_general is not None else st.w_hat
+    poses = ((q[0], q[1], q[2]), ref.path.pose(t))
+    push = tip_push(q, g, ref.surface, w, (ref.theta1, ref.theta2), ref.force, poses)
+    return grip_limits(limits, ref.grip, ref.force, push)
 
 
 def at_stroke_end(th3, stroke, band):

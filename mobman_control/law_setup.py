@@ -195,8 +195,17 @@ def law_from_values(values):
     reference = Reference(path=path, theta1=values['desired.theta1'],
                           theta2=values['desired.theta2'], force=values['desired.force'],
                           surface=surface, tracker=tracker,
-                          auto_tracker=values['desired.tracker'] == 'auto')
+                          auto_tracker=values['desired.tracker'] == 'auto',
+                          grip=_grip(values))
     return geometry, reference, float(values['control_period'])
+
+
+def _grip(values):
+    """Return (mass, friction, share) of the plant.* values, or None without them."""
+    keys = ('plant.mass', 'plant.friction', 'plant.grip_share')
+    if not all(k in values for k in keys):
+        return None
+    return tuple(float(values[k]) for k in keys)
 
 
 def path_from_poses(points, start, t0, values):

@@ -237,6 +237,11 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          description='start maneuver: when the estimated surface predicts that the planned '
          'turns take theta3 past start_stroke_margin of a stroke end, take the other facing '
          'or a turn the other way, whichever keeps the most stroke', paper=False),
+    Spec('start_grip', 'bool', True, live=False,
+         description="start maneuver: keep its accelerations within what the wheels' grip "
+         "(plant.*) leaves once the surface's push on the tip is held: start_accel and "
+         'start_yaw_accel scaled down together, to no less than a quarter (change 26)',
+         paper=False),
     Spec('start_maneuver', 'bool', True, live=False,
          description="plan the reference from the robot's first measured state onto the "
          "path's start (brake, turn, drive, turn; then the path from rest) instead of "
@@ -378,17 +383,19 @@ TASK_SCHEMA = (
     # What the feasibility check needs of the robot beyond its lengths
     # (mobman_control.feasibility): the node checks its task with them at start.
     _node('controller', 'plant.mass', 'double', 7.05,
-          'the whole robot (kg), for the traction check', 1e-6, 1e5),
+          "the whole robot (kg), for the traction check and the start's grip (start_grip)",
+          1e-6, 1e5),
     _node('controller', 'plant.com_height', 'double', 0.7129432624113475,
           "height of the robot's centre of mass (m), for the tipping check", 0.0, 100.0),
     _node('controller', 'plant.friction', 'double', 1.0,
-          'the lowest wheel-ground friction coefficient expected, for the traction check',
-          1e-6, 100.0),
+          'the lowest wheel-ground friction coefficient expected, for the traction check '
+          "and the start's grip (start_grip)", 1e-6, 100.0),
     _node('controller', 'plant.stroke_mass', 'double', 0.55,
           'what the prismatic joint carries: link 3 and the tool (kg)', 0.0, 1e4),
     _node('controller', 'plant.grip_share', 'double', GRIP_SHARE,
-          "the share of the wheels' grip the path's own accelerations may use; the rest is "
-          'left to the feedback (traction check)', 0.01, 1.0),
+          "the share of the wheels' grip the path's own accelerations may use, and the start "
+          "maneuver's (start_grip); the rest is left to the feedback (traction check)",
+          0.01, 1.0),
     _node('controller', 'control_period', 'double', 0.001,
           'the control period dt (s) the law assumes for its first step; later steps '
           'use the measured time between states (at most 10 dt)', 1e-5, 0.1),

@@ -110,6 +110,9 @@ class Reference:
     # Until this time (s) the pose tracker follows the path whatever the tracker: the
     # start maneuver and the path's ramp-in (set by entered()).
     start_until: float = -math.inf
+    # The wheels' grip, (mass kg, friction, share) of plant.*, or None: the start
+    # maneuver keeps its accelerations within it (change 26).
+    grip: tuple = None
 
     @classmethod
     def circle(cls, radius=2.0, rate=1.0, **kwargs):

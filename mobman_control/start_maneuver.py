@@ -43,6 +43,7 @@ already on the path's start pose at its start velocity gets no maneuver.
 from collections import namedtuple
 import math
 
+from .feasibility import GRAVITY
 from .kinematics import tip_position
 from .kinematics import wrap_angle
 from .paths import _check
@@ -52,6 +53,7 @@ from .paths import ramp_profile
 from .paths import ramp_state
 from .paths import RampedIn
 from .surface_models import estimated_height
+from .surface_models import incline
 
 #: Limits of the maneuver: forward speed (m/s), acceleration (m/s^2), yaw rate (rad/s),
 #: yaw acceleration (rad/s^2).
@@ -68,6 +70,9 @@ ON_PATH = (1e-3, 1e-3, 1e-3, 1e-3)
 
 #: How long (s) a robot at rest within NEAR of the start, heading on, is moved onto it.
 HOLD = 1.0
+
+#: The least share of start_accel and start_yaw_accel that the grip leaves a start (change 26).
+GRIP_FLOOR = 0.25
 
 #: One piece of the maneuver: it starts at t0 (s) at pose (x, y, theta) and lasts T (s).
 _Piece = namedtuple('_Piece', 'kind t0 T x y th a b c')
@@ -249,6 +254,45 @@ def stroke_margin(q, g, surface, w_hat, arm, keep):
         th3 = (top - z_hat(tip[0], tip[1])) / s2 - fixed
         return min(th3, g.stroke - th3) - keep
     return margin
+
+
+def tip_push(q, g, surface, w_hat, arm, force, poses):
+    """
+    Return the largest horizontal push (N) of lambda_d on the tip with the base at poses.
+
+    The surface is the estimated one (surface_models.estimated_height,
+    W_hat = w_hat, through the tip of the measured q); the tip is
+    frictionless, so it pushes with lambda_d along the normal:
+    lambda_d sin(phi) horizontally, phi the normal's angle from the vertical
+    (surface_models.incline) where the tip, with the arm at arm = (theta1_d,
+    theta2_d) and the measured theta3, lies over the surface.
+    """
+    z_hat = estimated_height(surface, tuple(w_hat), tuple(tip_position(q, g)))
+    th1, th2 = arm
+    worst = 0.0
+    for x, y, th in poses:
+        tip = tip_position((x, y, th, th1, th2, q[5]), g)
+        worst = max(worst, force * incline(z_hat, tip[0], tip[1]))
+    return worst
+
+
+def grip_limits(limits, grip, force, push):
+    """
+    Return limits with their accelerations within what the wheels' grip leaves (change 26).
+
+    grip = (mass, friction, share) of plant.*: of the share friction
+    (m g - lambda_d) of horizontal force the wheels may use (the feasibility
+    check's traction), push (N) holds the surface's push on the tip; the rest
+    over the mass is the acceleration a start may ask. accel and yaw_accel
+    fall by the same factor, to no less than GRIP_FLOOR of their own;
+    limits the grip allows are returned as they are.
+    """
+    mass, friction, share = grip
+    room = share * friction * (mass * GRAVITY - force) - push
+    k = min(max(room / (mass * limits.accel), GRIP_FLOOR), 1.0)
+    if k >= 1.0:
+        return limits
+    return limits._replace(accel=limits.accel * k, yaw_accel=limits.yaw_accel * k)
 
 
 def plan_pieces(start_pose, v0, w0, t0, target, limits, margin=None):

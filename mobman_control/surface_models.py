@@ -183,6 +183,14 @@ def estimated_height(model, w, through):
     return lambda x, y: base - phi_part(x, y)
 
 
+def incline(height, x, y, step=1e-4):
+    """Return sin(phi) at (x, y) of a height function: phi the normal's angle from the vertical."""
+    gx = (float(height(x + step, y)) - float(height(x - step, y))) / (2.0 * step)
+    gy = (float(height(x, y + step)) - float(height(x, y - step))) / (2.0 * step)
+    slope = math.hypot(gx, gy)
+    return slope / math.sqrt(1.0 + slope * slope)
+
+
 def spectral_norm(rows):
     """Return the largest singular value of the 2 x m matrix with the two rows."""
     a, b = rows

@@ -58,6 +58,8 @@ cases:
     set: [arm_weight_max=0.0]
   - name: no re-planned start (before 25)
     set: [replan_distance=0.0]
+  - name: no start within the grip (before 26)
+    set: [start_grip=false]
   - name: start_yaw_accel 2
     set: [start_yaw_accel=2.0]
   - name: start_accel 0.5

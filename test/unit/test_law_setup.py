@@ -99,3 +99,12 @@ def test_ramp_moves_at_its_rate_and_stops_at_the_target():
     assert ramp(10.0, 14.0, 1000.0, 0.01) == 14.0
     assert ramp(14.0, 10.0, 5.0, 0.1) == 13.5
     assert ramp(10.0, 14.0, 0.0, 0.001) == 14.0
+
+
+def test_the_reference_carries_the_grip_of_the_plant_values():
+    """(plant.mass, plant.friction, plant.grip_share); None when a caller has no plant.*."""
+    values = controller_values(load_scenario(paper_scenario_path()))
+    values.update({'plant.mass': 9.0, 'plant.friction': 0.4, 'plant.grip_share': 0.5})
+    assert law_from_values(values)[1].grip == (9.0, 0.4, 0.5)
+    bare = {k: v for k, v in values.items() if not k.startswith('plant.')}
+    assert law_from_values(bare)[1].grip is None

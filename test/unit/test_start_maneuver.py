@@ -47,6 +47,8 @@ from mobman_control.reference import Reference
 from mobman_control.reference import start_limits
 from mobman_control.start_maneuver import _STEPS
 from mobman_control.start_maneuver import _worst
+from mobman_control.start_maneuver import GRIP_FLOOR
+from mobman_control.start_maneuver import grip_limits
 from mobman_control.start_maneuver import NEAR
 from mobman_control.start_maneuver import plan_start
 from mobman_control.start_maneuver import RAMP_PEAK
@@ -54,6 +56,8 @@ from mobman_control.start_maneuver import ramp_time
 from mobman_control.start_maneuver import StartLimits
 from mobman_control.start_maneuver import StartManeuver
 from mobman_control.start_maneuver import stroke_margin
+from mobman_control.start_maneuver import tip_push
+from mobman_control.surface_models import incline
 from mobman_control.surface_models import Paraboloid
 from mobman_sim.robot_description import generate_urdf
 from mobman_sim.scenario import load_scenario
@@ -341,3 +345,91 @@ def test_the_law_checks_the_stroke_only_with_its_switch(kind):
         plans[check] = law.reference.path.inner.pieces        # under the governed clock
     assert plans[False] == plan_start(path, pose, v0, 0.0, 0.0, LIMITS).pieces
     assert plans[True] != plans[False]
+
+
+# -- the start within the grip (start_grip) --------------------------------------------
+
+def test_the_incline_is_the_sine_of_the_normals_angle_from_the_vertical():
+    """A plane rising 0.3 per metre along x: sin(atan(0.3)); level: 0."""
+    assert incline(lambda x, y: 0.3 * x + 1.0, 2.0, -1.0) == pytest.approx(
+        math.sin(math.atan(0.3)))
+    assert incline(lambda x, y: 0.4, 2.0, -1.0) == 0.0
+
+
+def test_the_push_on_the_tip_is_lambda_d_along_the_estimated_normal():
+    """Arm down on W_hat = (alpha, alpha): sin(atan(2 alpha rho)) of lambda_d, rho the tip's."""
+    g = Geometry()
+    q = (2.0, 0.0, 0.0, math.pi / 2, math.pi / 2, 0.1)            # the tip at (2.0, 0.5)
+    arm = (math.pi / 2, math.pi / 2)
+    push = tip_push(q, g, Paraboloid(), (STEEP, STEEP), arm, 15.0, [(2.0, 0.0, 0.0)])
+    rho = math.hypot(2.0, g.d)
+    assert push == pytest.approx(15.0 * math.sin(math.atan(2.0 * STEEP * rho)), rel=1e-4)
+    # The larger of the poses: facing out, the tip at rho = 2.5.
+    out = tip_push(q, g, Paraboloid(), (STEEP, STEEP), arm, 15.0,
+                   [(2.0, 0.0, 0.0), (2.0, 0.0, -math.pi / 2)])
+    assert out == pytest.approx(15.0 * math.sin(math.atan(2.0 * STEEP * 2.5)), rel=1e-4)
+    assert tip_push(q, g, Paraboloid(), (0.0, 0.0), arm, 15.0, [(2.0, 0.0, 0.0)]) == 0.0
+
+
+def test_limits_within_the_grip_are_kept():
+    """7 kg on friction 1, 0.65 of the grip: 5.4 m/s^2 is left, more than 1 m/s^2."""
+    assert grip_limits(LIMITS, (7.0, 1.0, 0.65), 10.0, 2.0) is LIMITS
+
+
+def test_the_accelerations_fall_together_to_what_the_grip_leaves():
+    """0.65 * 0.3 (7 g - 10 N) - 6 N = 5.44 N over 7 kg: 0.78 of start_accel, and of yaw."""
+    limits = LIMITS._replace(yaw_accel=2.0)
+    room = 0.65 * 0.3 * (7.0 * 9.81 - 10.0) - 6.0
+    out = grip_limits(limits, (7.0, 0.3, 0.65), 10.0, 6.0)
+    k = room / 7.0
+    assert out.accel == pytest.approx(k) and out.yaw_accel == pytest.approx(2.0 * k)
+    assert (out.speed, out.yaw_rate) == (limits.speed, limits.yaw_rate)
+
+
+def test_a_start_the_grip_cannot_hold_keeps_a_quarter_of_its_accelerations():
+    """More push than grip: the floor GRIP_FLOOR, not zero (the plan must still move)."""
+    out = grip_limits(LIMITS, (7.0, 0.1, 0.65), 10.0, 20.0)
+    assert GRIP_FLOOR == 0.25
+    assert out.accel == pytest.approx(0.25) and out.yaw_accel == pytest.approx(0.25)
+
+
+@pytest.mark.parametrize('kind', ['adaptive', 'computed_torque'])
+def test_the_law_plans_its_start_within_the_grip_only_with_its_switch(kind):
+    """lhs-09's start on friction 0.3 with lambda_d 15 N: slower pieces; off, the default."""
+    path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
+    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
+    q_dot = (-v0 * math.sin(pose[2]), v0 * math.cos(pose[2]), 0.0, 0.0, 0.0, 0.0)
+    urdf = generate_urdf(load_scenario(paper_scenario_path()).robot)
+    grip = (7.05, 0.3, 0.65)
+    spans = {}
+    for on in (True, False):
+        config = make_config({'law': kind, 'start_grip': on, 'start_stroke_check': False,
+                              'surface_initial': STEEP})
+        reference = Reference(path=path, force=15.0, grip=grip)
+        law = make_law(config, Geometry(), reference, 0.001, urdf=urdf)
+        law.step(measurement(q, q_dot))
+        spans[on] = law.reference.path.inner.t_join
+    assert spans[False] == plan_start(path, pose, v0, 0.0, 0.0, LIMITS).t_join
+    # The push where the tip is and where it will be on the path's start: 4.4 N of 15.
+    arm = (math.pi / 2, math.pi / 2)
+    push = tip_push(q, Geometry(), Paraboloid(), (STEEP, STEEP), arm, 15.0,
+                    [pose, path.pose(0.0)])
+    assert 4.0 < push < 5.0
+    limits = grip_limits(LIMITS, grip, 15.0, push)
+    room = 0.65 * 0.3 * (7.05 * 9.81 - 15.0) - push
+    assert limits.accel == pytest.approx(room / 7.05) and limits.accel < 1.0
+    assert spans[True] == pytest.approx(plan_start(path, pose, v0, 0.0, 0.0, limits).t_join)
+    assert spans[True] > spans[False]
+
+
+def test_without_plant_values_the_law_plans_as_before():
+    """A Reference with no grip (grip None) and a generous one give the default plan."""
+    path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
+    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
+    q_dot = (-v0 * math.sin(pose[2]), v0 * math.cos(pose[2]), 0.0, 0.0, 0.0, 0.0)
+    default = plan_start(path, pose, v0, 0.0, 0.0, LIMITS).t_join
+    for grip in (None, (7.05, 1.0, 0.65)):
+        config = make_config({'start_stroke_check': False, 'surface_initial': STEEP})
+        law = make_law(config, Geometry(), Reference(path=path, force=15.0, grip=grip), 0.001)
+        law.step(measurement(q, q_dot))
+        assert law.reference.path.inner.t_join == default
