@@ -329,19 +329,25 @@ def test_the_checked_plan_joins_the_path_and_keeps_at_least_the_defaults_stroke(
         assert _worst(m.pieces, margin) >= _worst(default.pieces, margin)
 
 
+def lhs09_first_step(values, reference):
+    """Return the law of the config values after its first step from lhs-09's start."""
+    pose, v0 = LHS09['pose'], LHS09['v0']
+    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
+    q_dot = (-v0 * math.sin(pose[2]), v0 * math.cos(pose[2]), 0.0, 0.0, 0.0, 0.0)
+    urdf = generate_urdf(load_scenario(paper_scenario_path()).robot)
+    law = make_law(make_config(values), Geometry(), reference, 0.001, urdf=urdf)
+    law.step(measurement(q, q_dot))
+    return law
+
+
 @pytest.mark.parametrize('kind', ['adaptive', 'computed_torque'])
 def test_the_law_checks_the_stroke_only_with_its_switch(kind):
     """start_stroke_check picks the other plan from lhs-09's start; off, the default."""
     path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
-    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
-    q_dot = (-v0 * math.sin(pose[2]), v0 * math.cos(pose[2]), 0.0, 0.0, 0.0, 0.0)
-    urdf = generate_urdf(load_scenario(paper_scenario_path()).robot)
     plans = {}
     for check in (True, False):
-        config = make_config({'law': kind, 'start_stroke_check': check,
-                              'surface_initial': STEEP})
-        law = make_law(config, Geometry(), Reference(path=path), 0.001, urdf=urdf)
-        law.step(measurement(q, q_dot))
+        law = lhs09_first_step({'law': kind, 'start_stroke_check': check,
+                                'surface_initial': STEEP}, Reference(path=path))
         plans[check] = law.reference.path.inner.pieces        # under the governed clock
     assert plans[False] == plan_start(path, pose, v0, 0.0, 0.0, LIMITS).pieces
     assert plans[True] != plans[False]
@@ -398,16 +404,12 @@ def test_the_law_plans_its_start_within_the_grip_only_with_its_switch(kind):
     """lhs-09's start on friction 0.3 with lambda_d 15 N: slower pieces; off, the default."""
     path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
     q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
-    q_dot = (-v0 * math.sin(pose[2]), v0 * math.cos(pose[2]), 0.0, 0.0, 0.0, 0.0)
-    urdf = generate_urdf(load_scenario(paper_scenario_path()).robot)
     grip = (7.05, 0.3, 0.65)
     spans = {}
     for on in (True, False):
-        config = make_config({'law': kind, 'start_grip': on, 'start_stroke_check': False,
-                              'surface_initial': STEEP})
-        reference = Reference(path=path, force=15.0, grip=grip)
-        law = make_law(config, Geometry(), reference, 0.001, urdf=urdf)
-        law.step(measurement(q, q_dot))
+        law = lhs09_first_step({'law': kind, 'start_grip': on, 'start_stroke_check': False,
+                                'surface_initial': STEEP},
+                               Reference(path=path, force=15.0, grip=grip))
         spans[on] = law.reference.path.inner.t_join
     assert spans[False] == plan_start(path, pose, v0, 0.0, 0.0, LIMITS).t_join
     # The push where the tip is and where it will be on the path's start: 4.4 N of 15.
@@ -425,11 +427,8 @@ def test_the_law_plans_its_start_within_the_grip_only_with_its_switch(kind):
 def test_without_plant_values_the_law_plans_as_before():
     """A Reference with no grip (grip None) and a generous one give the default plan."""
     path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
-    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
-    q_dot = (-v0 * math.sin(pose[2]), v0 * math.cos(pose[2]), 0.0, 0.0, 0.0, 0.0)
     default = plan_start(path, pose, v0, 0.0, 0.0, LIMITS).t_join
     for grip in (None, (7.05, 1.0, 0.65)):
-        config = make_config({'start_stroke_check': False, 'surface_initial': STEEP})
-        law = make_law(config, Geometry(), Reference(path=path, force=15.0, grip=grip), 0.001)
-        law.step(measurement(q, q_dot))
+        law = lhs09_first_step({'start_stroke_check': False, 'surface_initial': STEEP},
+                               Reference(path=path, force=15.0, grip=grip))
         assert law.reference.path.inner.t_join == default
