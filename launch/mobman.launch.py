@@ -93,6 +93,7 @@ def launch_setup(context, *args, **kwargs):
                 ('joint_states', '/sim/joint_states'),
                 ('odom', '/sim/odom'),
                 ('wrench', '/sim/wrench'),
+                ('imu', '/sim/imu'),
                 ('~/effort_commands', '/sim/effort_commands'),
             ]),
     ]

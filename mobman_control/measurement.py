@@ -132,8 +132,48 @@ def _measure(t, x, y, qx, qy, qz, qw, vf, vl, wz, a0, a1, a2, d0, d1, d2, f0, f1
     return t, (x, y, theta, a0, a1, a2), (dx, dy, wz, d0, d1, d2), (fx, fy, fz)
 
 
+#: How far from 1 the norm of an attitude quaternion may be (an IMU's rounding).
+UNIT_TOLERANCE = 1e-3
+
+
+def tilt_of(attitude):
+    """
+    Return T = R(q) R_z(psi)^T (3x3 rows): the base's roll and pitch, its yaw taken out.
+
+    attitude = (qx, qy, qz, qw), the base's orientation in the world (an
+    IMU's, x forward); psi its yaw. A level base gives the identity; the
+    IMU's yaw, which may drift, never enters. Raises MeasurementError for a
+    non-finite or non-unit quaternion.
+    """
+    qx, qy, qz, qw = (float(v) for v in attitude)
+    norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    if not _isfinite(norm) or abs(norm - 1.0) > UNIT_TOLERANCE:
+        raise MeasurementError(f'attitude: not a unit quaternion (norm {norm!r})')
+    qx, qy, qz, qw = qx / norm, qy / norm, qz / norm, qw / norm
+    r = ((1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy - qz * qw), 2.0 * (qx * qz + qy * qw)),
+         (2.0 * (qx * qy + qz * qw), 1.0 - 2.0 * (qx * qx + qz * qz), 2.0 * (qy * qz - qx * qw)),
+         (2.0 * (qx * qz - qy * qw), 2.0 * (qy * qz + qx * qw), 1.0 - 2.0 * (qx * qx + qy * qy)))
+    psi = _atan2(r[1][0], r[0][0])
+    c, s = _cos(psi), _sin(psi)
+    # R R_z(psi)^T, R_z(psi)^T = ((c, s, 0), (-s, c, 0), (0, 0, 1))
+    return tuple((row[0] * c - row[1] * s, row[0] * s + row[1] * c, row[2]) for row in r)
+
+
+def tilted(force, tool_mass, tilt):
+    """
+    Return the contact force (world) of a tilted base from the level-base one.
+
+    The sensor's rotation is the tilt T times the planar one R:
+    T R F_s - m g, where R F_s = F_level + m g (g the gravity vector).
+    """
+    wx, wy, wz = (force[0] + tool_mass * _G0, force[1] + tool_mass * _G1,
+                  force[2] + tool_mass * _G2)                 # R F_s
+    return tuple(row[0] * wx + row[1] * wy + row[2] * wz - tool_mass * g
+                 for row, g in zip(tilt, (_G0, _G1, _G2)))
+
+
 def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
-                 sensor_force, tool_mass, wheel_rates=None):
+                 sensor_force, tool_mass, wheel_rates=None, attitude=None):
     """
     Build a Measurement from odometry, arm joint states and the sensor force.
 
@@ -141,7 +181,10 @@ def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
     forward), as in nav_msgs/Odometry; base_twist = (vx, vy, vz, wx, wy, wz)
     in that frame (odometry's child-frame convention); arm_* = theta1..3
     and their rates; sensor_force in the sensor frame; wheel_rates: the
-    (left, right) wheel joint speeds (rad/s) for the slip check, or None.
+    (left, right) wheel joint speeds (rad/s) for the slip check, or None;
+    attitude: the base's orientation (qx, qy, qz, qw) from an IMU, or None
+    (the base taken as level): with it the sensor's rotation takes in the
+    base's roll and pitch (tilt_of; law option force_tilt).
     """
     x, y, _, qx, qy, qz, qw = base_pose
     a0, a1, a2 = arm_positions[0], arm_positions[1], arm_positions[2]
@@ -156,4 +199,6 @@ def from_sensors(t, base_pose, base_twist, arm_positions, arm_velocities,
         wheel_rates = (float(wheel_rates[0]), float(wheel_rates[1]))
         if not (_isfinite(wheel_rates[0]) and _isfinite(wheel_rates[1])):
             raise MeasurementError('non-finite wheel speed')
+    if attitude is not None:
+        force = tilted(force, float(tool_mass), tilt_of(attitude))
     return _new_measurement(t, _array(q), _array(q_dot), _array(force), wheel_rates)

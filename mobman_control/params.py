@@ -237,6 +237,11 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          description='start maneuver: when the estimated surface predicts that the planned '
          'turns take theta3 past start_stroke_margin of a stroke end, take the other facing '
          'or a turn the other way, whichever keeps the most stroke', paper=False),
+    Spec('force_tilt', 'bool', False, live=False,
+         description="take the measured force into the world frame with the base's roll "
+         "and pitch from its IMU (the controller's imu topic, sensor_msgs/Imu, paired by "
+         "stamp; the simulator's publish_imu) instead of taking the base as level",
+         paper=False),
     Spec('start_grip', 'bool', True, live=False,
          description="start maneuver: keep its accelerations within what the wheels' grip "
          "(plant.*) leaves once the surface's push on the tip is held: start_accel and "
@@ -462,6 +467,9 @@ NODE_SCHEMA = (
     _node('sim', 'base_frame', 'string', 'base_link',
           'child_frame_id of ~/odom (the axle-centre frame, x forward)'),
     _node('sim', 'sensor_frame', 'string', 'tip_ft_sensor', 'frame_id of ~/wrench'),
+    _node('sim', 'publish_imu', 'bool', False,
+          "publish ~/imu (sensor_msgs/Imu in base_frame: the base's orientation, no rates) "
+          'with each state, for a controller with force_tilt'),
     _node('sim', 'publish_ground_truth', 'bool', False,
           'publish ~/ground_truth (what only the simulator knows) each step; lockstep then '
           'also waits for its subscriber'),

@@ -49,12 +49,18 @@ class RunResult:
     effort_limits: list
 
 
-def measurement_of(readings, tool_mass):
-    """Return from_sensors of SensorReadings (the wheels first, the arm joints last)."""
+def measurement_of(readings, tool_mass, tilt=False):
+    """
+    Return from_sensors of SensorReadings (the wheels first, the arm joints last).
+
+    tilt (the law's force_tilt): the force takes in the base's attitude, the
+    readings' base_orientation (the IMU's).
+    """
     rates = readings.joint_velocities
     return from_sensors(readings.t, readings.base_pose, readings.base_twist,
                         readings.joint_positions[2:], rates[2:],
-                        readings.wrench_force, tool_mass, wheel_rates=rates[:2])
+                        readings.wrench_force, tool_mass, wheel_rates=rates[:2],
+                        attitude=readings.base_orientation if tilt else None)
 
 
 def desired_q(reference, t):
@@ -123,6 +129,7 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
     alpha_true = 0.5 * (w_true[0] + w_true[1]) if plane else scenario.surface.alpha
     bar = _Progress(steps, progress)
     inject = FaultInjector(faults) if faults is not None and faults.active else None
+    attitude = config.force_tilt        # the force takes in the base's roll and pitch
     tau = np.zeros(5)
     tool_mass = float(geometry.tool_mass)
     force_d = reference.force
@@ -139,14 +146,14 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
                 world.push_tool(inject.tool_push(readings.t))
                 received = inject(readings)
             if received is not None:
-                meas = measurement_of(received, tool_mass)
+                meas = measurement_of(received, tool_mass, attitude)
                 try:
                     tau = law_step(meas)
                 except MeasurementError:
                     tau = np.zeros(5)  # refused as implausible: no push, states kept
             # else: a lost state step holds the last efforts
             if received is not readings:   # record the true state, not the faulty one
-                meas = measurement_of(readings, tool_mass)
+                meas = measurement_of(readings, tool_mass, attitude)
             # set_efforts raises ValueError (changing nothing) on a non-finite
             # effort: then stop pushing, as the world refuses them.
             try:

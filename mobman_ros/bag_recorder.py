@@ -65,6 +65,7 @@ KNOWN_TOPICS = {
     '/sim/joint_states': ('sensor_msgs/msg/JointState', DurabilityPolicy.VOLATILE),
     '/sim/odom': ('nav_msgs/msg/Odometry', DurabilityPolicy.VOLATILE),
     '/sim/wrench': ('geometry_msgs/msg/WrenchStamped', DurabilityPolicy.VOLATILE),
+    '/sim/imu': ('sensor_msgs/msg/Imu', DurabilityPolicy.VOLATILE),
     '/sim/ground_truth': ('std_msgs/msg/Float64MultiArray', DurabilityPolicy.VOLATILE),
     '/sim/effort_commands': ('std_msgs/msg/Float64MultiArray', DurabilityPolicy.VOLATILE),
     '/controller/state': ('std_msgs/msg/Float64MultiArray', DurabilityPolicy.VOLATILE),

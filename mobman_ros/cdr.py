@@ -44,6 +44,10 @@ _d7 = struct.Struct('<7d').unpack_from
 _u32_bytes = struct.Struct('<I').pack
 _POSE_TO_TWIST = (7 + 36) * 8      # Odometry: the pose and its covariance, then the twist
 _ODOM_END = _POSE_TO_TWIST + (6 + 36) * 8
+_d4 = struct.Struct('<4d').unpack_from
+_IMU_DOUBLES = 4 + 9 + 3 + 9 + 3 + 9  # Imu: orientation, rates, accelerations, covariances
+_IMU_RATE_COV = (4 + 9 + 3) * 8       # offsets from the orientation
+_IMU_ACCEL_COV = (4 + 9 + 3 + 9 + 3) * 8
 _NATIVE_ARRAY = sys.byteorder == 'little'
 
 
@@ -186,6 +190,19 @@ class WrenchStampedDecoder:
         return ns, frame, w[:3], w[3:]
 
 
+class ImuDecoder:
+    """Reads serialised sensor_msgs/Imu: ``decoder(b)`` is (stamp ns, frame_id, orientation)."""
+
+    def __call__(self, b):
+        """Decode one message; raises CdrError (or struct.error) on bytes it cannot read."""
+        ns, p = _header(b)
+        frame, p = _string(b, p)
+        p = _align8(p)
+        if p + 8 * _IMU_DOUBLES > len(b):
+            raise CdrError('imu beyond the message')
+        return ns, frame, _d4(b, p)
+
+
 class Float64ArrayDecoder:
     """Reads serialised Float64MultiArrays: ``decoder(b)`` is the data (tuple of floats)."""
 
@@ -304,6 +321,33 @@ class WrenchStampedCdr:
         return bytes(buf)
 
 
+class ImuCdr:
+    """
+    A sensor_msgs/Imu of a fixed frame that gives an orientation only, serialised.
+
+    The rates and accelerations are not given: their covariances' first
+    entries are -1, as the message's definition asks; the orientation's
+    covariance is zero (known exactly, a simulator's).
+    """
+
+    def __init__(self, frame_id):
+        """Lay out the message."""
+        w = _Writer()
+        w.header(frame_id)
+        self._at = w.doubles(_IMU_DOUBLES, seq=False)
+        self._buf = w.buf
+        struct.pack_into('<d', self._buf, self._at + _IMU_RATE_COV, -1.0)
+        struct.pack_into('<d', self._buf, self._at + _IMU_ACCEL_COV, -1.0)
+        self._pack4 = struct.Struct('<4d').pack_into
+
+    def pack(self, sec, nanosec, orientation):
+        """Return the serialised message with orientation (qx, qy, qz, qw)."""
+        buf = self._buf
+        _pack_stamp(buf, 4, sec, nanosec)
+        self._pack4(buf, self._at, *orientation)
+        return bytes(buf)
+
+
 class Float64ArrayCdr:
     """A Float64MultiArray of a fixed layout, serialised; any number of values per message."""
 
@@ -349,6 +393,7 @@ def _check_cdr():
     from nav_msgs.msg import Odometry
     from rclpy.serialization import deserialize_message
     from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import Imu
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
     from std_msgs.msg import MultiArrayDimension
@@ -384,6 +429,17 @@ def _check_cdr():
     w.header.frame_id = 'tip_ft_sensor'
     ok &= WrenchStampedDecoder()(serialize_message(w)) == (7_000_000_008, 'tip_ft_sensor',
                                                            force, torque)
+
+    att = (0.01, -0.02, 0.7, 0.71)
+    imu = deserialize_message(ImuCdr('base_link').pack(9, 10, att), Imu)
+    o = imu.orientation
+    ok &= (imu.header.stamp.sec, imu.header.stamp.nanosec, imu.header.frame_id) == (
+        9, 10, 'base_link')
+    ok &= (o.x, o.y, o.z, o.w) == att and not imu.orientation_covariance.any()
+    ok &= imu.angular_velocity_covariance[0] == -1.0 == imu.linear_acceleration_covariance[0]
+    imu.header.frame_id = 'imu_link'
+    imu.angular_velocity.z = 3.0
+    ok &= ImuDecoder()(serialize_message(imu)) == (9_000_000_010, 'imu_link', att)
 
     data = (1.0, -2.0, 3.5, 4.25, 1e10)
     decode = Float64ArrayDecoder()

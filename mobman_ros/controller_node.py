@@ -63,6 +63,7 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
+from sensor_msgs.msg import Imu
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
@@ -134,7 +135,11 @@ class ControllerNode(Node):
         # simulator. The command is reliable: each stamp is answered once.
         sensor_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
-        self._sync = StampSynchronizer(3)
+        # With force_tilt the base's attitude (imu) is paired with the state as well.
+        self._tilt = self._live.config.force_tilt
+        self._state_topics = ('joint_states', 'odom', 'wrench') + (('imu',) if self._tilt
+                                                                   else ())
+        self._sync = StampSynchronizer(len(self._state_topics))
         self._read_joint_states = self.wire.reader(JointState)
         self._read_odom = self.wire.reader(Odometry)
         self._read_wrench = self.wire.reader(WrenchStamped)
@@ -144,6 +149,9 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, 'odom', self._on_odom, sensor_qos, raw=raw)
         self.create_subscription(WrenchStamped, 'wrench', self._on_wrench, sensor_qos,
                                  raw=raw)
+        if self._tilt:
+            self._read_imu = self.wire.reader(Imu)
+            self.create_subscription(Imu, 'imu', self._on_imu, sensor_qos, raw=raw)
         self.create_subscription(PathMsg, '~/reference', self._on_reference, qos)
         # A history of 100 for a recorder that falls behind (the simulator reads one).
         self._cmd_pub = self.create_publisher(
@@ -322,6 +330,12 @@ class ControllerNode(Node):
             ns, frame, force, _ = values
             self._offer(2, ns, (frame, force))
 
+    def _on_imu(self, data):
+        values = self._read(self._read_imu, data)
+        if values is not None:
+            ns, frame, orientation = values
+            self._offer(3, ns, (frame, orientation))
+
     def _read(self, reader, data):
         """Return what ``reader`` makes of a message, or None (logged) if it is not readable."""
         try:
@@ -336,11 +350,13 @@ class ControllerNode(Node):
     def _wiring_text(self):
         """Say which state topics have sent nothing, and the remapping probably missing."""
         subs = {self.resolve_topic_name(t): self.count_publishers(self.resolve_topic_name(t))
-                for t in ('joint_states', 'odom', 'wrench')}
+                for t in self._state_topics}
         text = (f'no state after {self._hint.after:g} s on {topics_text(subs, "publishers")}; '
                 f'commands go to {self._cmd_pub.topic_name}')
         if self.get_parameter('use_sim_time').value and self.get_clock().now().nanoseconds == 0:
             text += ', and no /clock has come (use_sim_time: is the simulator running?)'
+        if self._tilt:
+            text += ' (force_tilt waits for imu as well: the simulator needs publish_imu)'
         return (text + '. If the simulator runs, remap the controller to its topics, e.g. '
                 + CONTROLLER_REMAPS)
 
@@ -366,7 +382,7 @@ class ControllerNode(Node):
                 if len(where) != len(names) else []
         return self._js_index
 
-    def _cycle(self, ns, js, odom, wrench):
+    def _cycle(self, ns, js, odom, wrench, imu=None):
         """Run one control cycle on a paired state (stamp ``ns``; values as _offer says)."""
         if self._cmd_pub.get_subscription_count() == 0:
             # Nobody would get the answer (a simulator in lockstep sends the state
@@ -381,7 +397,7 @@ class ControllerNode(Node):
             self.law.set_config(config)
 
         now = self._now_ns()
-        reason, kind = self._check(ns, now, js, odom, wrench)
+        reason, kind = self._check(ns, now, js, odom, wrench, imu)
         if reason is None and self._law_ns is not None and ns < self._law_ns:
             if self._last_good_time is not None and now < self._last_good_time:
                 # Stamps and the clock both went back: the simulator was reset.
@@ -413,7 +429,8 @@ class ControllerNode(Node):
                 wheels = self._wheel_index
                 meas = from_sensors(stamp_seconds(ns), pose, twist, arm_pos, arm_vel, force,
                                     self.tool_mass, wheel_rates=None if wheels is None else
-                                    (vel[wheels[0]], vel[wheels[1]]))
+                                    (vel[wheels[0]], vel[wheels[1]]),
+                                    attitude=None if imu is None else imu[1])
             except (MeasurementError, ArithmeticError) as exc:
                 reason, kind = str(exc), 'non_finite'
         if reason is None:
@@ -530,7 +547,7 @@ class ControllerNode(Node):
         law.reset()
         return None, why + ': zero efforts, law reset', 'law_fault'
 
-    def _check(self, ns, now, js, odom, wrench):
+    def _check(self, ns, now, js, odom, wrench, imu=None):
         """Return (reason, counter) if the paired state must not be used, else (None, None)."""
         age = (now - ns) * 1e-9
         if age > self.state_timeout or ns < 0:
@@ -545,6 +562,9 @@ class ControllerNode(Node):
         if odom[0] != self.odom_frames:
             return (f'odometry of {odom[0][1]!r} in {odom[0][0]!r}, expected '
                     f'{self.odom_frames[1]!r} in {self.odom_frames[0]!r}', 'wrong_frame')
+        if imu is not None and imu[0] != self.odom_frames[1]:
+            return (f'imu in frame {imu[0]!r}, expected {self.odom_frames[1]!r} (the base '
+                    "frame: its orientation is the base's)", 'wrong_frame')
         names, positions, velocities = js
         idx = self._arm_index(names)
         if self._js_duplicates:

@@ -34,6 +34,7 @@ import subprocess
 import sys
 import time
 
+from mobman_control.params import load_config
 import rclpy
 from rclpy.context import Context
 from rclpy.node import Node
@@ -41,8 +42,8 @@ from rclpy.node import Node
 from .runtime import make_executor
 from .runtime import spin
 
-#: The simulator's sensor topics, remapped for the controller.
-SIM_TOPICS = ('joint_states', 'odom', 'wrench')
+#: The simulator's sensor topics, remapped for the controller (imu: read with force_tilt).
+SIM_TOPICS = ('joint_states', 'odom', 'wrench', 'imu')
 #: Steps per ~/state and ~/ground_truth message (every step is recorded).
 BATCH = 50
 #: Sim seconds between /clock messages (the controller's state_timeout is 0.1).
@@ -51,6 +52,11 @@ CLOCK_PERIOD = 0.01
 START_TIMEOUT = 30.0
 #: Wall seconds between two checks of the stop condition (and of the processes).
 PERIOD = 0.01
+
+
+def _takes_tilt(controller_yaml):
+    """Return True when the controller's gains turn force_tilt on (it then waits for imu)."""
+    return bool(load_config(controller_yaml).force_tilt)
 
 
 def controller_command(controller_yaml, task_params=None, sim='/sim', state_batch=BATCH):
@@ -72,9 +78,11 @@ def controller_command(controller_yaml, task_params=None, sim='/sim', state_batc
 
 
 def sim_command(scenario, ground_truth=True, truth_batch=BATCH, clock_period=CLOCK_PERIOD,
-                params_file=None, lockstep_timeout=0.0):
+                params_file=None, lockstep_timeout=0.0, imu=False):
     """
     Return the argv of the simulator process (lockstep), with an optional params file.
+
+    imu: publish ~/imu too (publish_imu), for a controller with force_tilt.
 
     lockstep_timeout 0 (the default here) waits for every command however
     loaded the host is, so the run is the in-process run's whatever the
@@ -87,7 +95,8 @@ def sim_command(scenario, ground_truth=True, truth_batch=BATCH, clock_period=CLO
                    '-p', f'publish_ground_truth:={"true" if ground_truth else "false"}',
                    '-p', f'ground_truth_batch:={int(truth_batch)}',
                    '-p', f'clock_period:={float(clock_period)!r}',
-                   '-p', f'lockstep_timeout:={float(lockstep_timeout)!r}']
+                   '-p', f'lockstep_timeout:={float(lockstep_timeout)!r}',
+                   '-p', f'publish_imu:={"true" if imu else "false"}']
 
 
 def child_env(domain_id=None, extra=None):
@@ -181,7 +190,8 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
             return wait_sub.get_publisher_count() > 0
 
         _spin(executor, controller_up, 0.05)
-        spawn('sim', sim_command(scenario_path, params_file=sim_params))
+        spawn('sim', sim_command(scenario_path, params_file=sim_params,
+                                 imu=_takes_tilt(controller_yaml)))
         if started is not None:
             started()
         t0 = time.perf_counter()

@@ -94,6 +94,7 @@ from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import String
@@ -184,6 +185,10 @@ class SimNode(Node):
         self._js_pub = self.create_publisher(JointState, '~/joint_states', qos)
         self._odom_pub = self.create_publisher(Odometry, '~/odom', qos)
         self._wrench_pub = self.create_publisher(WrenchStamped, '~/wrench', qos)
+        # The base's attitude, for a controller that takes the force in with it
+        # (force_tilt); not waited for in lockstep: a level-base controller needs none.
+        self._imu_pub = self.create_publisher(Imu, '~/imu', qos) if values['publish_imu'] \
+            else None
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._truth_pub = None
         self._truth_rows = []             # ground truth not yet published, flat
@@ -207,7 +212,8 @@ class SimNode(Node):
         self._odom_writer = self.wire.odometry_writer(values['odom_frame'],
                                                       values['base_frame'])
         self._wrench_writer = self.wire.wrench_writer(values['sensor_frame'])
-        self._state_msgs = None           # (joint states, odom, wrench) to publish
+        self._imu_writer = self.wire.imu_writer(values['base_frame'])
+        self._state_msgs = None           # (joint states, odom, wrench, imu or None)
 
         self.counters = {'steps': 0, 'commands': 0, 'refused_non_finite': 0,
                          'refused_length': 0, 'lockstep_timeouts': 0,
@@ -460,7 +466,9 @@ class SimNode(Node):
             self._js_writer.pack(sec, nanosec, r.joint_positions, r.joint_velocities,
                                  r.joint_efforts),
             self._odom_writer.pack(sec, nanosec, r.base_pose, r.base_twist),
-            self._wrench_writer.pack(sec, nanosec, r.wrench_force, r.wrench_torque))
+            self._wrench_writer.pack(sec, nanosec, r.wrench_force, r.wrench_torque),
+            None if self._imu_pub is None else
+            self._imu_writer.pack(sec, nanosec, r.base_orientation))
 
     def _send(self):
         now = time.monotonic()
@@ -468,10 +476,12 @@ class SimNode(Node):
             self._published_at = now
         self._republished_at = now
         self._send_clock()
-        js, odom, wrench = self._state_msgs
+        js, odom, wrench, imu = self._state_msgs
         self._js_pub.publish(js)
         self._odom_pub.publish(odom)
         self._wrench_pub.publish(wrench)
+        if imu is not None:
+            self._imu_pub.publish(imu)
         self._send_truth()
 
     def _send_clock(self):

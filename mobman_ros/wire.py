@@ -37,6 +37,7 @@ import struct
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import Imu
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import MultiArrayDimension
@@ -86,6 +87,11 @@ def _wrench_values(msg):
     return stamp_ns(msg.header.stamp), msg.header.frame_id, (f.x, f.y, f.z), (m.x, m.y, m.z)
 
 
+def _imu_values(msg):
+    o = msg.orientation
+    return stamp_ns(msg.header.stamp), msg.header.frame_id, (o.x, o.y, o.z, o.w)
+
+
 def _array_values(msg):
     return msg.data
 
@@ -95,6 +101,7 @@ _READERS = {
     JointState: (_joint_state_values, cdr.JointStateDecoder),
     Odometry: (_odometry_values, cdr.OdometryDecoder),
     WrenchStamped: (_wrench_values, cdr.WrenchStampedDecoder),
+    Imu: (_imu_values, cdr.ImuDecoder),
     Float64MultiArray: (_array_values, cdr.Float64ArrayDecoder),
 }
 
@@ -159,6 +166,21 @@ class _WrenchMessage:
         return msg
 
 
+class _ImuMessage:
+    def __init__(self, frame_id):
+        self._msg = Imu()
+        self._msg.header.frame_id = frame_id
+        self._msg.angular_velocity_covariance[0] = -1.0      # not given
+        self._msg.linear_acceleration_covariance[0] = -1.0
+
+    def pack(self, sec, nanosec, orientation):
+        msg = self._msg
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+        o = msg.orientation
+        o.x, o.y, o.z, o.w = orientation
+        return msg
+
+
 class _ArrayMessage:
     def __init__(self, dims=()):
         self._msg = Float64MultiArray()
@@ -209,7 +231,8 @@ class Wire:
 
         JointState: (stamp ns, names, positions, velocities); Odometry: (stamp
         ns, (frame_id, child_frame_id), pose (7), twist (6)); WrenchStamped:
-        (stamp ns, frame_id, force, torque); Float64MultiArray: its data.
+        (stamp ns, frame_id, force, torque); Imu: (stamp ns, frame_id,
+        orientation (4)); Float64MultiArray: its data.
         Raises WireError on a message that cannot be read.
         """
         values, decoder = _READERS[msg_type]
@@ -230,6 +253,10 @@ class Wire:
     def wrench_writer(self, frame_id):
         """Return a writer: ``pack(sec, nanosec, force, torque)``."""
         return cdr.WrenchStampedCdr(frame_id) if self.raw else _WrenchMessage(frame_id)
+
+    def imu_writer(self, frame_id):
+        """Return a writer: ``pack(sec, nanosec, orientation)`` (an orientation-only Imu)."""
+        return cdr.ImuCdr(frame_id) if self.raw else _ImuMessage(frame_id)
 
     def array_writer(self, dims=()):
         """Return a Float64MultiArray writer of a fixed layout: ``pack(values)``."""

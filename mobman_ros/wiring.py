@@ -26,7 +26,8 @@ import time
 
 #: The remappings that wire the controller to the simulator /sim.
 CONTROLLER_REMAPS = ('-r joint_states:=/sim/joint_states -r odom:=/sim/odom '
-                     "-r wrench:=/sim/wrench -r '~/effort_commands:=/sim/effort_commands'")
+                     '-r wrench:=/sim/wrench -r imu:=/sim/imu '
+                     "-r '~/effort_commands:=/sim/effort_commands'")
 
 
 class WiringHint:

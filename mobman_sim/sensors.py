@@ -40,6 +40,7 @@ class SensorReadings:
     joint_efforts: tuple
     wrench_force: tuple     # the tool on the sensor, sensor frame (N)
     wrench_torque: tuple    # about the sensor origin (N m)
+    base_orientation: tuple = (0.0, 0.0, 0.0, 1.0)   # qx, qy, qz, qw: the IMU's (world)
 
 
 _new_object = object.__new__
@@ -86,5 +87,6 @@ def read_sensors(world):
         'joint_velocities': (dwl, dwr, dth1, dth2, dth3),
         'joint_efforts': applied,
         'wrench_force': (fx, fy, fz),
-        'wrench_torque': (mx, my, mz)})
+        'wrench_torque': (mx, my, mz),
+        'base_orientation': tuple(world.base_orientation)})
     return r

@@ -422,6 +422,11 @@ class World:
         czz = 1.0 - 2.0 * (orn[0] * orn[0] + orn[1] * orn[1])
         return total, math.acos(min(1.0, max(-1.0, czz)))
 
+    @property
+    def base_orientation(self):
+        """Return the base's orientation (qx, qy, qz, qw) in the world: an IMU's reading."""
+        return self._orn
+
     def read_contact_truth(self):
         """
         Return contact_truth() of the state read by the last step() or reset().

@@ -133,5 +133,5 @@ def test_launch_file_starts_both_nodes_wired_together():
     assert 'use_sim_time' in ast.unparse(ctrl['parameters'])
     remaps = ast.literal_eval(ctrl['remappings'])
     assert dict(remaps) == {'joint_states': '/sim/joint_states', 'odom': '/sim/odom',
-                            'wrench': '/sim/wrench',
+                            'wrench': '/sim/wrench', 'imu': '/sim/imu',
                             '~/effort_commands': '/sim/effort_commands'}

@@ -25,14 +25,12 @@ by that rounding (float noise).
 """
 
 import math
-import os
 
 from mobman_control.law import ForceMotionLaw
 from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
 from mobman_experiment.demo import fill_recorder
 from mobman_experiment.demo import governor_lag
-from mobman_experiment.demo import run_over_ros
 from mobman_experiment.metrics import compute_metrics
 from mobman_experiment.runner import measurement_of
 from mobman_experiment.runner import run
@@ -45,6 +43,7 @@ from mobman_sim.world import World
 import numpy as np
 import pytest
 from ros_fixtures import domain_id
+from ros_fixtures import run_over_ros_logged
 
 pytestmark = pytest.mark.ros
 
@@ -79,15 +78,7 @@ def over_ros(tmp_path_factory):
     config = load_config(CONTROLLER)
     steps = int(round(DURATION / scenario.dt))
     logs = tmp_path_factory.mktemp('lockstep')
-    try:
-        recorder, info = run_over_ros(SCENARIO, CONTROLLER, steps, domain_id=domain_id(20),
-                                      timeout=90.0, log_dir=str(logs))
-    except Exception:
-        for name in ('sim', 'controller'):
-            path = os.path.join(logs, name + '.log')
-            if os.path.exists(path):
-                print(f'--- {name}.log\n' + open(path).read())
-        raise
+    recorder, info = run_over_ros_logged(SCENARIO, CONTROLLER, steps, domain_id(20), logs)
     return recorder.ordered(steps), info, scenario, config, steps
 
 

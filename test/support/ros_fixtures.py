@@ -140,3 +140,17 @@ def get_parameters(executor, node, target, names):
     node.destroy_client(client)
     return [Parameter.from_parameter_msg(ParameterMsg(name=n, value=v)).value
             for n, v in zip(names, values)]
+
+
+def run_over_ros_logged(scenario, controller, steps, domain, folder, timeout=90.0):
+    """Return run_over_ros's (recorder, info); on failure print the nodes' logs first."""
+    from mobman_experiment.demo import run_over_ros
+    try:
+        return run_over_ros(scenario, controller, steps, domain_id=domain, timeout=timeout,
+                            log_dir=str(folder))
+    except Exception:
+        for name in ('sim', 'controller'):
+            path = os.path.join(folder, name + '.log')
+            if os.path.exists(path):
+                print(f'--- {name}.log\n' + open(path).read())
+        raise

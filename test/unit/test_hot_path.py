@@ -34,6 +34,7 @@ from mobman_sim.sensors import read_sensors, SensorReadings
 from mobman_sim.share import package_file as default_path
 from mobman_sim.world import EFFORT_JOINTS, World
 import numpy as np
+import pybullet as pb
 import pytest
 
 NAN, INF = float('nan'), float('inf')
@@ -92,7 +93,9 @@ def reference_read_sensors(world):
         joint_positions=positions, joint_velocities=velocities,
         joint_efforts=tuple(float(v) for v in st.applied_efforts),
         wrench_force=tuple(float(v) for v in st.sensor_force),
-        wrench_torque=tuple(float(v) for v in st.sensor_torque))
+        wrench_torque=tuple(float(v) for v in st.sensor_torque),
+        base_orientation=tuple(pb.getBasePositionAndOrientation(
+            world.robot_id, physicsClientId=world._cid)[1]))
 
 
 def random_inputs(rng, n):
