@@ -27,8 +27,9 @@ must describe the same robot: the shipped files both describe the paper's.
 The arguments are checked before anything starts: mode is lockstep or
 realtime, the three files exist, bag (when given) is a folder that does not
 exist yet; a bad one stops the launch with a message naming it. bag:=DIR
-also starts the recorder (a rosbag2 MCAP bag of every topic in DIR). When
-any of the nodes exits, the whole launch shuts down.
+also starts the recorder (a rosbag2 MCAP bag of every topic in DIR). A
+controller_params file that turns force_tilt on starts the simulator with
+publish_imu. When any of the nodes exits, the whole launch shuts down.
 """
 
 import os
@@ -64,6 +65,23 @@ def argument_errors(values):
     return errors
 
 
+def controller_tilts(path):
+    """
+    Return True when the controller parameter file turns force_tilt on.
+
+    Such a controller pairs the simulator's ~/imu with each state, so the
+    simulator is started with publish_imu; a file that cannot be read says
+    nothing here (the controller refuses it with its own message).
+    """
+    import yaml
+    try:
+        with open(path, encoding='utf-8') as f:
+            doc = yaml.safe_load(f)
+        return doc['controller']['ros__parameters'].get('force_tilt') is True
+    except (OSError, yaml.YAMLError, KeyError, TypeError, AttributeError):
+        return False
+
+
 def default_value(name, share):
     """Return the default of argument name, with share the package's share folder."""
     default = ARGUMENTS[name][0]
@@ -85,7 +103,9 @@ def launch_setup(context, *args, **kwargs):
         Node(
             package='mobman', executable='sim', name='sim', output='screen',
             parameters=[values['sim_params'],
-                        {'scenario': values['scenario'], 'mode': values['mode']}]),
+                        {'scenario': values['scenario'], 'mode': values['mode']},
+                        {'publish_imu': True} if controller_tilts(values['controller_params'])
+                        else {}]),
         Node(
             package='mobman', executable='controller', name='controller', output='screen',
             parameters=[values['controller_params'], {'use_sim_time': True}],

@@ -149,3 +149,20 @@ def test_with_launch_installed_a_bad_mode_fails_the_launch():
     service.include_launch_description(LaunchDescription([IncludeLaunchDescription(
         PythonLaunchDescriptionSource(PATH), launch_arguments={'mode': 'fast'}.items())]))
     assert service.run() != 0
+
+
+@pytest.mark.parametrize('tilt', [False, True])
+def test_a_controller_with_force_tilt_starts_the_simulator_with_publish_imu(
+        stand_ins, tmp_path, tilt):
+    """The controller_params file's force_tilt decides publish_imu; an unreadable file says no."""
+    shipped = open(_values(stand_ins)['controller_params']).read()
+    path = tmp_path / 'controller.yaml'
+    path.write_text(shipped.replace('force_tilt: false', f'force_tilt: {str(tilt).lower()}'))
+    assert stand_ins.controller_tilts(str(path)) is tilt
+    entities = stand_ins.launch_setup(_context(_values(stand_ins,
+                                                       controller_params=str(path))))
+    sim = [e for e in entities if type(e).__name__ == 'Node'][0]
+    assert sim.kwargs['parameters'][2] == ({'publish_imu': True} if tilt else {})
+    (tmp_path / 'broken.yaml').write_text('controller: [')
+    assert stand_ins.controller_tilts(str(tmp_path / 'broken.yaml')) is False
+    assert stand_ins.controller_tilts(str(tmp_path / 'none.yaml')) is False
