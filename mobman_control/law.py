@@ -142,9 +142,8 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
         if p.start_maneuver:
             margin = None
             if g is not None and p.start_stroke_check:
-                w = st.w_general if st.w_general is not None else st.w_hat
-                margin = stroke_margin(q, g, ref.surface, w, (ref.theta1, ref.theta2),
-                                       p.start_stroke_margin)
+                margin = stroke_margin(q, g, ref.surface, st.surface_estimate,
+                                       (ref.theta1, ref.theta2), p.start_stroke_margin)
             ref = entered(ref, q, q_dot, t, gripped_limits(ref, st, p, q, t, g), margin)
         if p.reference_governor:
             ref = governed(ref, t)
@@ -186,9 +185,9 @@ def gripped_limits(ref, st, p, q, t, g):
     limits = start_limits(p)
     if not p.start_grip or g is None or ref.grip is None:
         return limits
-    w = st.w_general if st.w_general is not None else st.w_hat
     poses = ((q[0], q[1], q[2]), ref.path.pose(t))
-    push = tip_push(q, g, ref.surface, w, (ref.theta1, ref.theta2), ref.force, poses)
+    push = tip_push(q, g, ref.surface, st.surface_estimate, (ref.theta1, ref.theta2),
+                    ref.force, poses)
     return grip_limits(limits, ref.grip, ref.force, push)
 
 

@@ -62,6 +62,11 @@ class LawState:
     planned_at: Optional[float] = None  # when the start was last planned (change 25)
     replans: int = 0                   # new starts planned since the first (change 25)
 
+    @property
+    def surface_estimate(self):
+        """Return every entry of W_hat: w_general for a polynomial surface, else w_hat."""
+        return self.w_general if self.w_general is not None else self.w_hat
+
     @classmethod
     def initial(cls, config, surface=None):
         """

@@ -129,7 +129,7 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
     alpha_true = 0.5 * (w_true[0] + w_true[1]) if plane else scenario.surface.alpha
     bar = _Progress(steps, progress)
     inject = FaultInjector(faults) if faults is not None and faults.active else None
-    attitude = config.force_tilt        # the force takes in the base's roll and pitch
+    use_attitude = config.force_tilt    # the force takes in the base's roll and pitch
     tau = np.zeros(5)
     tool_mass = float(geometry.tool_mass)
     force_d = reference.force
@@ -146,14 +146,14 @@ def run(scenario, config, duration=None, record_every=10, progress=False, truth=
                 world.push_tool(inject.tool_push(readings.t))
                 received = inject(readings)
             if received is not None:
-                meas = measurement_of(received, tool_mass, attitude)
+                meas = measurement_of(received, tool_mass, use_attitude)
                 try:
                     tau = law_step(meas)
                 except MeasurementError:
                     tau = np.zeros(5)  # refused as implausible: no push, states kept
             # else: a lost state step holds the last efforts
             if received is not readings:   # record the true state, not the faulty one
-                meas = measurement_of(readings, tool_mass, attitude)
+                meas = measurement_of(readings, tool_mass, use_attitude)
             # set_efforts raises ValueError (changing nothing) on a non-finite
             # effort: then stop pushing, as the world refuses them.
             try:

@@ -265,7 +265,7 @@ class ControllerNode(Node):
         span = min(path.duration if math.isfinite(path.duration) else path.span(), 120.0)
         rows = [path.pose(t + span * i / 199)[:2] for i in range(200)]
         tip = tip_position(self._last_reading[0], self.geometry)
-        w = law.state.w_general if law.state.w_general is not None else tuple(law.w_hat)
+        w = tuple(law.state.surface_estimate)
         height = estimated_height(ref.surface, w, tip)
         centre = getattr(ref.surface, 'center', None)
         if ref.surface.kind == 'plane' or centre is None:
