@@ -125,7 +125,7 @@ controller:
     # start maneuver: when the estimated surface predicts that the planned turns take theta3 past start_stroke_margin of a stroke end, take the other facing or a turn the other way, whichever keeps the most stroke
     start_stroke_check: true
     # take the measured force into the world frame with the base's roll and pitch from its IMU (the controller's imu topic, sensor_msgs/Imu, paired by stamp; the simulator's publish_imu) instead of taking the base as level
-    force_tilt: false
+    force_tilt: true
     # start maneuver: keep its accelerations within what the wheels' grip (plant.*) leaves once the surface's push on the tip is held: start_accel and start_yaw_accel scaled down together, to no less than a quarter (change 26)
     start_grip: true
     # plan the reference from the robot's first measured state onto the path's start (brake, turn, drive, turn; then the path from rest) instead of tracking the path from wherever the robot starts

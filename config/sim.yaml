@@ -19,7 +19,7 @@ sim:
     # frame_id of ~/wrench
     sensor_frame: 'tip_ft_sensor'
     # publish ~/imu (sensor_msgs/Imu in base_frame: the base's orientation, no rates) with each state, for a controller with force_tilt
-    publish_imu: false
+    publish_imu: true
     # publish ~/ground_truth (what only the simulator knows) each step; lockstep then also waits for its subscriber
     publish_ground_truth: false
     # publish /clock when sim time has advanced at least this much (s) since the last one, and whenever it goes back; 0 publishes every step. Keep it well under the controller's state_timeout

@@ -67,7 +67,7 @@ def argument_errors(values):
 
 def controller_tilts(path):
     """
-    Return True when the controller parameter file turns force_tilt on.
+    Return True when the controller parameter file turns force_tilt on (its default).
 
     Such a controller pairs the simulator's ~/imu with each state, so the
     simulator is started with publish_imu; a file that cannot be read says
@@ -77,7 +77,8 @@ def controller_tilts(path):
     try:
         with open(path, encoding='utf-8') as f:
             doc = yaml.safe_load(f)
-        return doc['controller']['ros__parameters'].get('force_tilt') is True
+        # A file that leaves force_tilt out gets the schema's default, on.
+        return doc['controller']['ros__parameters'].get('force_tilt', True) is True
     except (OSError, yaml.YAMLError, KeyError, TypeError, AttributeError):
         return False
 

@@ -237,7 +237,7 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          description='start maneuver: when the estimated surface predicts that the planned '
          'turns take theta3 past start_stroke_margin of a stroke end, take the other facing '
          'or a turn the other way, whichever keeps the most stroke', paper=False),
-    Spec('force_tilt', 'bool', False, live=False,
+    Spec('force_tilt', 'bool', True, live=False,
          description="take the measured force into the world frame with the base's roll "
          "and pitch from its IMU (the controller's imu topic, sensor_msgs/Imu, paired by "
          "stamp; the simulator's publish_imu) instead of taking the base as level",
@@ -467,7 +467,7 @@ NODE_SCHEMA = (
     _node('sim', 'base_frame', 'string', 'base_link',
           'child_frame_id of ~/odom (the axle-centre frame, x forward)'),
     _node('sim', 'sensor_frame', 'string', 'tip_ft_sensor', 'frame_id of ~/wrench'),
-    _node('sim', 'publish_imu', 'bool', False,
+    _node('sim', 'publish_imu', 'bool', True,
           "publish ~/imu (sensor_msgs/Imu in base_frame: the base's orientation, no rates) "
           'with each state, for a controller with force_tilt'),
     _node('sim', 'publish_ground_truth', 'bool', False,

@@ -60,8 +60,8 @@ cases:
     set: [replan_distance=0.0]
   - name: no start within the grip (before 26)
     set: [start_grip=false]
-  - name: with force_tilt (off by default)
-    set: [force_tilt=true]
+  - name: no force_tilt (before 27)
+    set: [force_tilt=false]
   - name: start_yaw_accel 2
     set: [start_yaw_accel=2.0]
   - name: start_accel 0.5

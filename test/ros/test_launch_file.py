@@ -157,7 +157,8 @@ def test_a_controller_with_force_tilt_starts_the_simulator_with_publish_imu(
     """The controller_params file's force_tilt decides publish_imu; an unreadable file says no."""
     shipped = open(_values(stand_ins)['controller_params']).read()
     path = tmp_path / 'controller.yaml'
-    path.write_text(shipped.replace('force_tilt: false', f'force_tilt: {str(tilt).lower()}'))
+    assert shipped.count('force_tilt: true') == 1
+    path.write_text(shipped.replace('force_tilt: true', f'force_tilt: {str(tilt).lower()}'))
     assert stand_ins.controller_tilts(str(path)) is tilt
     entities = stand_ins.launch_setup(_context(_values(stand_ins,
                                                        controller_params=str(path))))
@@ -166,3 +167,15 @@ def test_a_controller_with_force_tilt_starts_the_simulator_with_publish_imu(
     (tmp_path / 'broken.yaml').write_text('controller: [')
     assert stand_ins.controller_tilts(str(tmp_path / 'broken.yaml')) is False
     assert stand_ins.controller_tilts(str(tmp_path / 'none.yaml')) is False
+
+
+def test_a_controller_file_without_force_tilt_gets_the_schemas_default(stand_ins, tmp_path):
+    """controller_tilts reads a missing force_tilt as the schema's default (on)."""
+    from mobman_control.params import SPECS
+    default = SPECS['force_tilt'].default
+    shipped = open(_values(stand_ins)['controller_params']).read()
+    path = tmp_path / 'controller.yaml'
+    kept = [line for line in shipped.splitlines() if 'force_tilt:' not in line]
+    path.write_text('\n'.join(kept))
+    assert 'force_tilt:' not in path.read_text()
+    assert stand_ins.controller_tilts(str(path)) is default is True
