@@ -222,6 +222,14 @@ controller:
     plant.mass: 7.05
     # height of the robot's centre of mass (m), for the tipping check
     plant.com_height: 0.7129432624113475
+    # the robot's centre of mass ahead of the axle, the arm at its task pose (m), for the wheel check
+    plant.com_x: 0.08780141843971631
+    # the front casters ahead of the axle (m), free-rolling supports; 0 = none (wheel check)
+    plant.front_support_x: 1.0
+    # the rear outriggers behind the axle (m, negative), free-rolling supports; 0 = none (wheel check)
+    plant.rear_support_x: -0.5
+    # sin of the steepest inclination of the surface under the tip (the surface's push on the frictionless tip is lambda_d times it), for the wheel check; 0 leaves the push out
+    plant.incline: 0.2019093511740032
     # the lowest wheel-ground friction coefficient expected, for the traction check and the start's grip (start_grip)
     plant.friction: 1.0
     # what the prismatic joint carries: link 3 and the tool (kg)

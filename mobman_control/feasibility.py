@@ -26,6 +26,11 @@ robot, whatever the controller. Each check returns a reason when it does not:
   robot's mass within ``grip_share`` of what the wheels' friction holds,
   the wheels unloaded by lambda_d (the surface pushes the tip up); the rest
   of the grip is left to the feedback that corrects errors and disturbances;
+* ``wheel``: in the path's steady turn, the wheel on the inside of it holds
+  its share of the lateral force (the turn's and the surface's push on the
+  frictionless tip) and the yaw moment the arm's lever puts on the base,
+  within its own grip (:func:`inner_wheel`, quasi-static; the casters roll
+  freely and hold no horizontal force);
 * ``tipping``: the path's lateral acceleration below g times the half axle
   over the height of the centre of mass (the base tips over a wheel).
 
@@ -41,6 +46,7 @@ from dataclasses import dataclass
 import math
 
 from .kinematics import tip_position
+from .surface_models import incline
 
 GRAVITY = 9.81
 #: The share of the wheels' grip a path's own accelerations may use (the check's default):
@@ -61,6 +67,11 @@ class Plant:
     com_height: float        # height of the robot's centre of mass (m)
     margin: float = 0.01     # kept from each end of the stroke (m)
     grip_share: float = GRIP_SHARE   # of the wheels' grip a path may use
+    com_x: float = 0.0       # centre of mass ahead of the axle, the arm at its task pose (m)
+    front_support_x: float = 0.0    # front casters ahead of the axle (m; 0: none)
+    rear_support_x: float = 0.0     # rear outriggers behind the axle (m, < 0; 0: none)
+    incline: float = 0.0     # sin of the surface's steepest inclination under the tip,
+    #                          where the check has no height function (0: no push)
 
 
 def _times(path, samples):
@@ -92,6 +103,53 @@ def stroke_needed(path, geometry, theta1, theta2, height, samples=400):
     return lo, hi
 
 
+def steepest_incline(path, geometry, theta1, theta2, theta3, height, samples=400):
+    """Return the largest sin(phi) of the surface under the tip along the path (phi: from up)."""
+    worst = 0.0
+    for t in _times(path, samples):
+        x, y, th = path.pose(t)
+        tip = tip_position((x, y, th, theta1, theta2, theta3), geometry)
+        worst = max(worst, incline(height, tip[0], tip[1]))
+    return worst
+
+
+@dataclass(frozen=True)
+class WheelLoad:
+    """The steady turn's demand on the wheel inside it (inner_wheel)."""
+
+    use: float           # share of its grip it needs (> 1: it slides)
+    inner: float         # its load (N)
+    wheels: float        # both wheels' load (N)
+    lateral: float       # lateral force the wheels hold (N)
+    yaw: float           # yaw moment they hold by their forward forces (N m)
+
+
+def inner_wheel(plant, half_axle, tip, accel, push, force):
+    """
+    Return the WheelLoad of the turn: accel (m/s^2), the tip's push (N), lambda_d (N).
+
+    tip = (ahead of the axle, height) of the tip (m). Quasi-static, the turn's
+    inertia and the surface's push on the frictionless tip both outwards:
+    the casters take the pitch moment the wheels cannot, the wheels all of
+    the horizontal force, and the roll moment is shared as the load is.
+    """
+    x_t, z_t = tip
+    m, mu, g, track = plant.mass, plant.friction, GRAVITY, 2.0 * half_axle
+    total = m * g - force                                   # on the ground
+    pitch = m * g * plant.com_x - force * x_t               # about the axle, + nose down
+    x_s = plant.front_support_x if pitch >= 0.0 else plant.rear_support_x
+    support = pitch / x_s if x_s != 0.0 else 0.0            # the casters' or outriggers' load
+    wheels = total - support                                # N, on both wheels
+    lateral = m * accel + push                              # F = m a + p
+    yaw = m * accel * plant.com_x + push * x_t              # M_z = m a x_c + p x_t
+    roll = m * accel * plant.com_height + push * z_t        # M_r = m a h + p z_t
+    inner = 0.5 * wheels - (wheels / total if total > 0.0 else 1.0) * roll / track
+    if inner <= 0.0 or wheels <= 0.0:
+        return WheelLoad(math.inf, inner, wheels, lateral, yaw)
+    use = math.hypot(lateral / (mu * wheels), yaw / (track * mu * inner))
+    return WheelLoad(use, inner, wheels, lateral, yaw)
+
+
 def reasons(path, geometry, theta1, theta2, force, height, plant, samples=400):
     """
     Return the list of reasons the task cannot be done (empty: feasible).
@@ -119,6 +177,20 @@ def reasons(path, geometry, theta1, theta2, force, height, plant, samples=400):
                    f'({accel:.3g} m/s^2 on {plant.mass:.3g} kg); the wheels hold '
                    f'{max(grip, 0.0):.3g} N (friction {plant.friction:g}, unloaded by '
                    f'lambda_d), of which a path may use {plant.grip_share:.0%}')
+    mid = 0.5 * (lo + hi)
+    theta3 = 0.5 * plant.stroke if height is None else min(max(mid, 0.0), plant.stroke)
+    sine = plant.incline if height is None else steepest_incline(
+        path, geometry, theta1, theta2, theta3, height, samples)
+    tip = tip_position((0.0, 0.0, 0.0, theta1, theta2, theta3), geometry)  # heading 0: +y ahead
+    w = inner_wheel(plant, geometry.l, (tip[1], tip[2]), accel, force * sine, force)
+    if w.use > 1.0 and w.inner <= 0.0:
+        out.append(f'wheel: in the turn the wheel inside it lifts (the roll moment takes '
+                   f"all of its share of the wheels' {w.wheels:.3g} N)")
+    elif w.use > 1.0:
+        out.append(f'wheel: in the turn the wheel inside it needs {w.use:.0%} of its grip '
+                   f"(its load {w.inner:.3g} N of the wheels' {w.wheels:.3g} N; "
+                   f'{w.lateral:.3g} N lateral, {w.yaw:.3g} N m of yaw; friction '
+                   f'{plant.friction:g}): it slides')
     tip_over = GRAVITY * geometry.l / plant.com_height if plant.com_height > 0.0 else math.inf
     if b.lateral_accel > tip_over:
         out.append(f'tipping: the lateral acceleration of the path, '

@@ -118,9 +118,18 @@ def plant_values(robot):
              (r.link2_mass, r.arm_base_height + 2.0 * r.l1),
              (r.link3_mass + r.tool_mass, r.arm_base_height + 2.0 * r.l1 - 0.5 * reach))
     mass = sum(m for m, _ in parts)
+    # Ahead of the axle: the chassis at its COM, the casters at theirs, the wheels
+    # on the axle and the arm over its theta1 axis (a vertical arm, the paper's pose).
+    chassis = r.platform_mass - 2.0 * r.wheel_mass - 4.0 * r.caster_mass
+    arm = r.link1_mass + r.link2_mass + r.link3_mass + r.tool_mass
+    ahead = (chassis * r.chassis_com_x + 2.0 * r.caster_mass * (r.front_caster_x + r.rear_caster_x)
+             + arm * r.arm_offset)
     return {'plant.grip_share': GRIP_SHARE,       # the check's own default, not the robot's
             'plant.mass': float(mass),
             'plant.com_height': float(sum(m * z for m, z in parts) / mass),
+            'plant.com_x': float(ahead / mass),
+            'plant.front_support_x': float(r.front_caster_x),
+            'plant.rear_support_x': float(r.rear_caster_x),
             'plant.friction': float(r.wheel_friction * r.ground_friction),
             'plant.stroke_mass': float(r.link3_mass + r.tool_mass)}
 
@@ -131,7 +140,11 @@ def plant_of_values(values, joint3_limit):
                  friction=values['plant.friction'], joint3_limit=joint3_limit,
                  stroke_mass=values['plant.stroke_mass'],
                  com_height=values['plant.com_height'],
-                 grip_share=values.get('plant.grip_share', GRIP_SHARE))
+                 grip_share=values.get('plant.grip_share', GRIP_SHARE),
+                 com_x=values.get('plant.com_x', 0.0),
+                 front_support_x=values.get('plant.front_support_x', 0.0),
+                 rear_support_x=values.get('plant.rear_support_x', 0.0),
+                 incline=values.get('plant.incline', 0.0))
 
 
 def task_reasons(values, geometry, reference, joint3_limit):

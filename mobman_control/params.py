@@ -392,6 +392,19 @@ TASK_SCHEMA = (
           1e-6, 1e5),
     _node('controller', 'plant.com_height', 'double', 0.7129432624113475,
           "height of the robot's centre of mass (m), for the tipping check", 0.0, 100.0),
+    _node('controller', 'plant.com_x', 'double', 0.08780141843971631,
+          "the robot's centre of mass ahead of the axle, the arm at its task pose (m), for the "
+          'wheel check', -100.0, 100.0),
+    _node('controller', 'plant.front_support_x', 'double', 1.0,
+          'the front casters ahead of the axle (m), free-rolling supports; 0 = none (wheel '
+          'check)', 0.0, 100.0),
+    _node('controller', 'plant.rear_support_x', 'double', -0.5,
+          'the rear outriggers behind the axle (m, negative), free-rolling supports; 0 = none '
+          '(wheel check)', -100.0, 0.0),
+    _node('controller', 'plant.incline', 'double', 0.2019093511740032,
+          "sin of the steepest inclination of the surface under the tip (the surface's "
+          'push on the frictionless tip is lambda_d times it), for the wheel check; 0 leaves '
+          'the push out', 0.0, 1.0),
     _node('controller', 'plant.friction', 'double', 1.0,
           'the lowest wheel-ground friction coefficient expected, for the traction check '
           "and the start's grip (start_grip)", 1e-6, 100.0),

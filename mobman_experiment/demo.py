@@ -38,7 +38,6 @@ import sys
 import tempfile
 import time
 
-from mobman_control.law_setup import controller_values
 from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
 from mobman_ros.priority import RECORDER_NICENESS
@@ -52,6 +51,7 @@ from .inputs import usage_error
 from .metrics import compute_metrics
 from .metrics import write_json
 from .recorder import Recorder
+from .task_check import controller_task
 
 
 def write_sim_faults(path, faults_text):
@@ -246,7 +246,7 @@ def write_controller_task(scenario_path, path, controller_path=None):
     """
     import yaml
     scenario = load_scenario(scenario_path)
-    values = controller_values(scenario)
+    values = controller_task(scenario)     # plant.incline from the true surface, too
     if controller_path is not None:
         config = load_config(controller_path)
         if config.law == 'computed_torque' and not config.model_urdf:

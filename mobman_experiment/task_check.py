@@ -21,6 +21,9 @@ the check's Plant and height; the envelope counts a refused case as
 """
 
 from mobman_control.feasibility import reasons
+from mobman_control.feasibility import steepest_incline
+from mobman_control.feasibility import stroke_needed
+from mobman_control.law_setup import controller_values
 from mobman_control.law_setup import law_setup
 from mobman_control.law_setup import plant_of_values
 from mobman_control.law_setup import plant_values
@@ -31,6 +34,23 @@ def plant_of(scenario):
     """Return the Plant of a scenario's robot: masses, friction, limits, stroke, COM height."""
     values = dict(plant_values(scenario.robot), **{'robot.stroke': scenario.robot.stroke})
     return plant_of_values(values, scenario.effort_limits.joint3)
+
+
+def incline_of(scenario):
+    """Return plant.incline of a scenario: the steepest sin(phi) of its surface under the tip."""
+    geometry, reference, _ = law_setup(scenario)
+    height = Surface(scenario.surface).height
+    lo, hi = stroke_needed(reference.path, geometry, reference.theta1, reference.theta2, height)
+    theta3 = min(max(0.5 * (lo + hi), 0.0), scenario.robot.stroke)
+    return steepest_incline(reference.path, geometry, reference.theta1, reference.theta2,
+                            theta3, height)
+
+
+def controller_task(scenario):
+    """Return the controller's task values of a scenario (controller_values), plant.incline too."""
+    values = controller_values(scenario)
+    values['plant.incline'] = float(incline_of(scenario))   # the node knows no surface
+    return values
 
 
 def scenario_reasons(scenario):

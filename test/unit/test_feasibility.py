@@ -17,8 +17,10 @@
 import math
 
 from mobman_control.feasibility import GRIP_SHARE
+from mobman_control.feasibility import inner_wheel
 from mobman_control.feasibility import Plant
 from mobman_control.feasibility import reasons
+from mobman_control.feasibility import steepest_incline
 from mobman_control.feasibility import stroke_needed
 from mobman_control.kinematics import Geometry
 from mobman_control.paths import Circle
@@ -74,7 +76,9 @@ def test_traction_counts_the_unloading_by_lambda_d():
     slippery = Plant(**{**PLANT.__dict__, 'friction': 0.25, 'grip_share': 1.0})
     assert reasons(circle, G, HALF_PI, HALF_PI, 10.0, level(Z0 - 0.15), slippery) == []
     why = reasons(circle, G, HALF_PI, HALF_PI, 20.0, level(Z0 - 0.15), slippery)
-    assert len(why) == 1 and why[0].startswith('traction: the path needs 14 N')   # 0.25 * 48.7
+    assert why[0].startswith('traction: the path needs 14 N')   # 0.25 * 48.7
+    # with no yaw moment (com_x 0, no push) the wheel check is the same grip at share 1
+    assert len(why) == 2 and why[1].startswith('wheel: in the turn the wheel inside it needs')
 
 
 def test_a_path_may_use_only_its_share_of_the_grip():
@@ -93,4 +97,73 @@ def test_a_path_that_would_tip_the_base_is_refused():
     """R w^2 = 8 m/s^2 > g l / h = 7 m/s^2 (friction high enough not to slip first)."""
     grippy = Plant(**{**PLANT.__dict__, 'friction': 10.0})
     why = reasons(Circle(0, 0, 2.0, 2.0), G, HALF_PI, HALF_PI, 10.0, level(Z0 - 0.15), grippy)
-    assert len(why) == 1 and why[0].startswith('tipping: ')
+    assert len(why) == 2 and why[1].startswith('tipping: ')
+    # the roll moment 7 kg 8 m/s^2 0.7 m = 39.2 N m unloads the inner wheel past zero
+    assert why[0].startswith('wheel: in the turn the wheel inside it lifts')
+
+
+# The wheel check: the steady turn's demand on the wheel inside it.
+BASE = Plant(**{**PLANT.__dict__, 'friction': 0.3, 'com_x': 0.1, 'front_support_x': 1.0,
+                'rear_support_x': -0.5})
+
+
+def test_the_inner_wheel_by_hand():
+    """7 kg, a = 1 m/s^2, push 2 N, lambda_d 12 N, the tip 0.5 m ahead and 1 m up."""
+    w = inner_wheel(BASE, 0.5, (0.5, 1.0), 1.0, 2.0, 12.0)
+    total = 7.0 * 9.81 - 12.0                       # 56.67 N on the ground
+    pitch = 7.0 * 9.81 * 0.1 - 12.0 * 0.5           # 0.867 N m, nose down: the casters
+    wheels = total - pitch / 1.0
+    roll = 7.0 * 1.0 * 0.7 + 2.0 * 1.0               # m a h + p z_t
+    inner = 0.5 * wheels - wheels / total * roll / 1.0
+    yaw = 7.0 * 1.0 * 0.1 + 2.0 * 0.5                # m a x_c + p x_t
+    assert w.wheels == pytest.approx(wheels) and w.inner == pytest.approx(inner)
+    assert w.lateral == pytest.approx(9.0) and w.yaw == pytest.approx(yaw)
+    assert w.use == pytest.approx(math.hypot(9.0 / (0.3 * wheels), yaw / (0.3 * inner)))
+
+
+def test_a_tip_that_lifts_the_nose_puts_the_base_on_its_outriggers():
+    """lambda_d 0.5 m ahead beyond the weight's moment: the rear supports take -M/x_r."""
+    w = inner_wheel(BASE, 0.5, (0.5, 1.0), 0.0, 0.0, 20.0)
+    pitch = 7.0 * 9.81 * 0.1 - 20.0 * 0.5            # -3.13 N m
+    assert w.wheels == pytest.approx(7.0 * 9.81 - 20.0 - pitch / -0.5)
+    bare = inner_wheel(Plant(**{**BASE.__dict__, 'rear_support_x': 0.0}), 0.5, (0.5, 1.0),
+                       0.0, 0.0, 20.0)
+    assert bare.wheels == pytest.approx(7.0 * 9.81 - 20.0)   # no outriggers: all on the wheels
+
+
+def test_the_push_on_a_dome_can_make_a_turn_the_grip_holds_infeasible():
+    """The same circle and force: level (no push) passes, a steep dome's push slides the wheel."""
+    circle = Circle(0, 0, 2.0, 0.8)
+    assert reasons(circle, G, HALF_PI, HALF_PI, 15.0, level(Z0 - 0.15), BASE) == []
+    alpha = 0.1
+    dome = (lambda x, y: Z0 - 0.15 + alpha * (4.0 + 0.25) - alpha * (x * x + y * y))
+    why = reasons(circle, G, HALF_PI, HALF_PI, 15.0, dome, BASE)
+    assert [w.split(':')[0] for w in why] == ['wheel']
+
+
+def test_the_steepest_incline_of_a_dome_is_at_the_tips_radius():
+    """The tip 0.5 m ahead of a base on R = 2: rho = sqrt(4.25); sin(atan(2 alpha rho))."""
+    alpha = 0.05
+    s = steepest_incline(Circle(0, 0, 2.0, 1.0), G, HALF_PI, HALF_PI, 0.15,
+                         lambda x, y: 1.0 - alpha * (x * x + y * y))
+    slope = 2.0 * alpha * math.sqrt(4.25)
+    assert s == pytest.approx(slope / math.sqrt(1.0 + slope * slope), rel=1e-6)
+
+
+def test_without_a_height_the_check_takes_plant_incline():
+    """The node knows no surface: plant.incline stands in for it (0 leaves the push out)."""
+    circle = Circle(0, 0, 2.0, 0.8)
+    assert reasons(circle, G, HALF_PI, HALF_PI, 15.0, None, BASE) == []
+    steep = Plant(**{**BASE.__dict__, 'incline': 0.5})
+    why = reasons(circle, G, HALF_PI, HALF_PI, 15.0, None, steep)
+    assert [w.split(':')[0] for w in why] == ['wheel']
+
+
+def test_the_paper_robots_centre_of_mass_is_ahead_of_the_axle_by_hand():
+    """(3.8 kg x -0.12 + 0.1 kg x (1.0 - 0.5) + 2.05 kg x 0.5) / 7.05 kg; the supports."""
+    from mobman_control.law_setup import plant_values
+    from mobman_sim.scenario import load_scenario
+    from mobman_sim.scenario import paper_scenario_path
+    values = plant_values(load_scenario(paper_scenario_path()).robot)
+    assert values['plant.com_x'] == pytest.approx((3.8 * -0.12 + 0.05 + 2.05 * 0.5) / 7.05)
+    assert (values['plant.front_support_x'], values['plant.rear_support_x']) == (1.0, -0.5)

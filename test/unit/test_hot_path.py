@@ -207,7 +207,7 @@ def reference_run(sc, cfg, duration):
     rec = Recorder(dt, record_every=1, contact_threshold=cfg.contact_threshold)
     with World(sc) as world:
         for _ in range(int(round(duration / dt))):
-            meas = measurement_of(read_sensors(world), geometry.tool_mass)
+            meas = measurement_of(read_sensors(world), geometry.tool_mass, cfg.force_tilt)
             tau = law.step(meas)
             if not np.all(np.isfinite(tau)):
                 tau = np.zeros(5)

@@ -19,6 +19,7 @@ from mobman_control.law_setup import law_from_values
 from mobman_control.law_setup import law_setup
 from mobman_control.law_setup import ramp
 from mobman_control.params import node_schema
+from mobman_experiment.task_check import controller_task
 from mobman_sim.scenario import load_scenario
 from mobman_sim.scenario import paper_scenario_path
 import pytest
@@ -31,7 +32,10 @@ TASK = tuple(s for s in node_schema('controller')
 
 def test_every_task_value_is_a_controller_parameter():
     """robot.*, desired.*, surface.*, plant.* and control_period: from a scenario's keys."""
-    paper = controller_values(load_scenario(paper_scenario_path()))
+    paper = controller_task(load_scenario(paper_scenario_path()))
+    # plant.incline needs the true surface: the harness adds it (task_check), the law cannot
+    assert set(paper) - set(controller_values(load_scenario(paper_scenario_path()))) == {
+        'plant.incline'}
     assert {s.name for s in TASK} == set(paper)
     assert all(s.scope == 'controller' for s in TASK)
     assert [s.name for s in TASK if s.live] == ['desired.force']     # the rest: read-only
@@ -39,7 +43,7 @@ def test_every_task_value_is_a_controller_parameter():
 
 def test_the_defaults_are_the_paper_scenario():
     """A controller started without a task file drives the paper's robot and circle."""
-    paper = controller_values(load_scenario(paper_scenario_path()))
+    paper = controller_task(load_scenario(paper_scenario_path()))
     assert {s.name: s.default for s in TASK} == paper
 
 
