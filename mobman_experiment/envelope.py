@@ -964,7 +964,7 @@ def run_envelope(path, out, samples, seed=0, jobs=2, scenario_path=None,
                 'criteria': [{'name': n, 'metric': m, 'op': op, 'threshold': t}
                              for n, m, op, t in CRITERIA],
                 'feasibility_check': 'mobman_control.feasibility: stroke, force, traction, '
-                                     'tipping (docs/reliability.md)'})
+                                     'wheel, tipping (docs/reliability.md)'})
     doc['engine'] = where
     doc['worst'] = worst_runs
     doc['results'] = results
