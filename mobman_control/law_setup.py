@@ -148,7 +148,7 @@ def plant_of_values(values, joint3_limit):
 
 
 def task_reasons(values, geometry, reference, joint3_limit):
-    """Return why the controller cannot do its task (traction, wheel, tipping, force; no stroke)."""
+    """Return why the controller cannot do its task (traction, wheel, tipping, force)."""
     return reasons(task_path(reference.path), geometry, reference.theta1, reference.theta2,
                    reference.force, None, plant_of_values(values, joint3_limit))
 

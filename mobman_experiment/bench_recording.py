@@ -21,7 +21,10 @@ controller in their own processes) without a bag, with ``--bag`` as it is
 --bag-niceness 0`` (at the loop's priority), in N rounds whose order rotates,
 and reads each run's own pace
 (``lockstep_rate_hz`` in its metrics.json: steps of the controller's
-``~/state`` per wall second) and the CPU its processes took. The figure of
+``~/state`` per wall second), the CPU its processes took, and the CPU per
+step of the loop's own two processes (``loop_cpu_us_per_step``: what the
+bag's subscriptions add to their work, which the machine's load does not
+blur as it blurs the rate). The figure of
 merit is the median over the rounds of the with/without ratio of one round,
 so that a change of the machine's load between rounds cancels out as far as
 it can; the bag's count of lost messages (BagRecorder.lost) is summed too.
@@ -62,8 +65,10 @@ def one_run(kind, scenario, controller, duration, domain_id, folder):
     with open(os.path.join(out, 'metrics.json'), encoding='utf-8') as f:
         m = json.load(f)
     lost = sum((m.get('bag') or {}).get('lost', {}).values())
+    per_step = m.get('loop_cpu_us_per_step')
+    loop = sum(per_step.values()) if per_step else None
     return {'rate_hz': float(m['lockstep_rate_hz']), 'cpu_s': cpu, 'load': load,
-            'bag_lost': lost}
+            'bag_lost': lost, 'loop_cpu_us': loop}
 
 
 def recording_cost(rounds, scenario, controller, duration=10.0, domain_id=77, log=None):
@@ -74,6 +79,7 @@ def recording_cost(rounds, scenario, controller, duration=10.0, domain_id=77, lo
     """
     runs = {k: [] for k in KINDS}
     ratios = {k: [] for k in KINDS[1:]}
+    cpu_ratios = {k: [] for k in KINDS[1:]}
     with tempfile.TemporaryDirectory(prefix='mobman_bench_rec_') as folder:
         for i in range(rounds):
             k = i % len(KINDS)
@@ -85,6 +91,9 @@ def recording_cost(rounds, scenario, controller, duration=10.0, domain_id=77, lo
                 runs[kind].append(got[kind])
             for kind in KINDS[1:]:
                 ratios[kind].append(got[kind]['rate_hz'] / got['without']['rate_hz'])
+                if got[kind]['loop_cpu_us'] and got['without']['loop_cpu_us']:
+                    cpu_ratios[kind].append(got[kind]['loop_cpu_us']
+                                            / got['without']['loop_cpu_us'])
             if log is not None:
                 log(f'round {i + 1}/{rounds} (load {got["without"]["load"]:.2f}): '
                     + ', '.join(f'{kind} {got[kind]["rate_hz"]:.0f} Hz' for kind in KINDS))
@@ -95,10 +104,16 @@ def recording_cost(rounds, scenario, controller, duration=10.0, domain_id=77, lo
             'rate_hz_median': statistics.median(r['rate_hz'] for r in runs[kind]),
             'cpu_s_median': statistics.median(r['cpu_s'] for r in runs[kind]),
             'bag_lost': sum(r['bag_lost'] for r in runs[kind])}
+        loops = [r['loop_cpu_us'] for r in runs[kind] if r['loop_cpu_us']]
+        summary[kind]['loop_cpu_us_median'] = statistics.median(loops) if loops else None
         if kind in ratios:
             summary[kind].update(ratio_median=statistics.median(ratios[kind]),
                                  ratio_min=min(ratios[kind]), ratio_max=max(ratios[kind]))
-    return {'summary': summary, 'ratios': ratios, 'runs': runs}
+            c = cpu_ratios[kind]
+            summary[kind].update(cpu_ratio_median=statistics.median(c) if c else None,
+                                 cpu_ratio_min=min(c) if c else None,
+                                 cpu_ratio_max=max(c) if c else None)
+    return {'summary': summary, 'ratios': ratios, 'cpu_ratios': cpu_ratios, 'runs': runs}
 
 
 def report(result, goal=0.95):
@@ -107,16 +122,29 @@ def report(result, goal=0.95):
     lines = [f'recording cost: {s["rounds"]} rounds of {s["duration_s"]:g} s, '
              f'load average {s["load_median"]:.2f} (median)',
              f'  {"run":<34} {"rate (Hz)":>9} {"ratio":>6} {"range":>13} {"CPU (s)":>8} '
-             f'{"lost":>5}']
+             f'{"lost":>5} {"loop us/step":>12} {"ratio":>6} {"range":>13}']
     names = {'without': 'without a bag', 'bag': '--bag (recorder niced)',
              'bag_same_priority': '--bag --bag-niceness 0'}
     for kind in KINDS:
         k = s[kind]
         ratio = f'{k["ratio_median"]:6.3f}' if 'ratio_median' in k else f'{1:6d}'
         span = (f'{k["ratio_min"]:.3f}-{k["ratio_max"]:.3f}' if 'ratio_min' in k else '')
+        loop = k['loop_cpu_us_median']
+        loop = f'{loop:12.1f}' if loop else f'{"n/a":>12}'
+        if k.get('cpu_ratio_median'):
+            cpu_ratio = f'{k["cpu_ratio_median"]:6.3f}'
+            cpu_span = f'{k["cpu_ratio_min"]:.3f}-{k["cpu_ratio_max"]:.3f}'
+        else:
+            cpu_ratio, cpu_span = (f'{1:6d}', '') if kind == 'without' else (f'{"n/a":>6}', '')
         lines.append(f'  {names[kind]:<34} {k["rate_hz_median"]:9.0f} {ratio} {span:>13} '
-                     f'{k["cpu_s_median"]:8.2f} {k["bag_lost"]:5d}')
+                     f'{k["cpu_s_median"]:8.2f} {k["bag_lost"]:5d} {loop} {cpu_ratio} '
+                     f'{cpu_span:>13}')
     met = s['bag']['ratio_median'] >= goal
     lines.append(f"  goal: --bag keeps >= {goal:g} of the rate (median of the rounds' "
                  f'ratios): {"met" if met else "NOT met"}')
+    cpu = s['bag'].get('cpu_ratio_median')
+    if cpu:
+        lines.append(f"  the loop's own CPU per step with --bag: {cpu:.3f} of it without "
+                     f'(goal <= {1 / goal:.3f}: {"met" if cpu <= 1 / goal else "NOT met"}; '
+                     'the simulator and the controller, from the first step seen to the last)')
     return '\n'.join(lines)

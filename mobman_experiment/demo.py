@@ -40,6 +40,7 @@ import time
 
 from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
+from mobman_ros.cpu_time import cpu_seconds
 from mobman_ros.priority import RECORDER_NICENESS
 from mobman_sim.robot_description import generate_urdf
 from mobman_sim.scenario import load_scenario
@@ -325,14 +326,25 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
         if stop_requested is not None and stop_requested():
             raise Interrupted('stop requested')
 
+    children, cpu = {}, {}           # the loop's processes and their CPU time at two steps
+
+    def mark(name):
+        n = recorded()
+        cpu[name] = (n, {k: cpu_seconds(p.pid) for k, p in children.items()})
+
     def done():
         check_stop()
+        if children and 'first' not in cpu and recorded() >= 1:
+            mark('first')               # the processes' start-up is over
         if bagged:
             bagged[0].take_pending()      # every PERIOD (10 ms) of the observer
             if time.monotonic() - scanned[0] > 1.0:
                 scanned[0] = time.monotonic()
                 bagged[0].discover()      # topics other than the package's own
-        return recorded() >= steps
+        finished = recorded() >= steps
+        if finished and children and 'last' not in cpu:
+            mark('last')
+        return finished
 
     last_pct = [-1]
 
@@ -375,7 +387,8 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
                                on_period=show_progress if progress else None,
                                settle=truth_on_its_way, node_name='demo_recorder',
                                drain=(lambda ex: drain_bag(ex, bagged[0])) if bag else None,
-                               exits=exits, started=lower if bag and bag_niceness > 0 else None)
+                               exits=exits, started=lower if bag and bag_niceness > 0 else None,
+                               spawned=children.update)
         except TimeoutError:
             raise TimeoutError(f'{recorded()} of {steps} steps in {timeout} s') from None
     finally:
@@ -387,11 +400,28 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     if progress:
         sys.stderr.write('\n')
     info = {'steps_requested': steps, 'wall_seconds': run['wall_seconds'],
-            'lockstep_rate_hz': recorder.rate()}
+            'lockstep_rate_hz': recorder.rate(),
+            'loop_cpu_us_per_step': loop_cpu_per_step(cpu)}
     if bag_counts is not None:
         info['bag_counts'] = bag_counts
         info['bag_lost'] = bag_lost
     return recorder, info
+
+
+def loop_cpu_per_step(cpu):
+    """
+    Return {'sim': us, 'controller': us} of CPU per step between two marks, or None.
+
+    cpu: {'first': (steps, {name: s}), 'last': (steps, {name: s})}, the
+    processes' CPU time (graph.cpu_seconds) when the observer had seen that
+    many steps; None where a mark or a reading is missing (not Linux).
+    """
+    if 'first' not in cpu or 'last' not in cpu:
+        return None
+    (n0, c0), (n1, c1) = cpu['first'], cpu['last']
+    if n1 <= n0 or any(v is None for v in (*c0.values(), *c1.values())):
+        return None
+    return {k: 1e6 * (c1[k] - c0[k]) / (n1 - n0) for k in c0}
 
 
 def drain_bag(executor, bag, quiet=0.3, longest=5.0):
@@ -545,6 +575,8 @@ def main(argv=None):
     if args.faults is not None:
         m['faults'] = args.faults
     m['lockstep_rate_hz'] = info['lockstep_rate_hz']
+    # CPU per step of each node process, between the first step the observer saw and the last
+    m['loop_cpu_us_per_step'] = info['loop_cpu_us_per_step']
     m['steps_missing_ground_truth'] = counts['no_truth']
     m['steps_unanswered'] = steps - counts['rows']     # states lost (faults) or refused
     if bag is not None:

@@ -132,7 +132,7 @@ def stop(proc, timeout=5.0):
 def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params=None,
                  domain_id=None, sim_params=None, logs=None, timeout=None, on_period=None,
                  settle=None, settle_timeout=2.0, env=None, node_name='lockstep_observer',
-                 drain=None, exits=None, started=None):
+                 drain=None, exits=None, started=None, spawned=None):
     """
     Run the two nodes in lockstep, observed, until ``done()``; return {'wall_seconds': ...}.
 
@@ -150,6 +150,8 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
     drain(executor): called once both processes are stopped, before the
     observer's context goes (to take what they sent last: a bag recorder).
     exits: a dict that gets each process's exit status once it is stopped.
+    spawned(procs): called with {'controller': Popen, 'sim': Popen} once
+    both are started (to read their CPU time, mobman_ros.cpu_time).
     started(): called once both processes are started (a bag recorder lowers
     this process's priority then, which the processes do not inherit).
     wall_seconds runs from the simulator's start to the end of settling.
@@ -192,6 +194,8 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
         _spin(executor, controller_up, 0.05)
         spawn('sim', sim_command(scenario_path, params_file=sim_params,
                                  imu=_takes_tilt(controller_yaml)))
+        if spawned is not None:
+            spawned(dict(procs))
         if started is not None:
             started()
         t0 = time.perf_counter()

@@ -21,8 +21,6 @@ for it. The run over two processes must record what the in-process runner
 does, float for float, and the attitude must change the run (it is used).
 """
 
-import os
-
 from diagnostic_msgs.msg import DiagnosticStatus
 from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
@@ -42,7 +40,6 @@ from ros_fixtures import ros_context
 from ros_fixtures import run_over_ros_logged
 from ros_fixtures import spin_for
 from ros_fixtures import spin_until
-from sensor_msgs.msg import Imu
 from test_nodes import connected
 from test_nodes import GRAPH_START_NS
 from test_nodes import next_stamp
@@ -58,13 +55,9 @@ DURATION = 1.0
 
 @pytest.fixture(scope='module')
 def tilted(tmp_path_factory):
-    """Run DURATION s over DDS with force_tilt; return (recorder of it, scenario, config)."""
+    """Run DURATION s over DDS with force_tilt (the default): (recorder, scenario, config)."""
     folder = tmp_path_factory.mktemp('force_tilt')
-    text = open(package_file('config', 'controller.yaml')).read()
-    assert text.count('force_tilt: false') == 1
-    controller = os.path.join(folder, 'controller_tilt.yaml')
-    with open(controller, 'w') as f:
-        f.write(text.replace('force_tilt: false', 'force_tilt: true'))
+    controller = package_file('config', 'controller.yaml')
     scenario, config = load_scenario(SCENARIO), load_config(controller)
     assert config.force_tilt
     steps = int(round(DURATION / scenario.dt))
@@ -85,7 +78,8 @@ def test_the_tilted_run_over_dds_is_the_in_process_one(tilted):
 def test_the_attitude_changes_the_run(tilted):
     """Without force_tilt the same second differs: the IMU's attitude reached the law."""
     rec, scenario, config = tilted
-    level = run(scenario, load_config(package_file('config', 'controller.yaml')),
+    level = run(scenario, load_config(package_file('config', 'controller.yaml'),
+                                      overrides={'force_tilt': False}),
                 duration=DURATION, record_every=10)
     a, b = rec.as_matrix(), level.recorder.as_matrix()
     assert a.shape == b.shape
@@ -99,25 +93,8 @@ def readings():
         return read_sensors(world)
 
 
-class TiltProbe(Probe):
-    """The test_nodes probe with an IMU: each state set goes with its attitude."""
-
-    def __init__(self, context, **kwargs):
-        """Publish /probe/imu besides the state."""
-        super().__init__(context, **kwargs)
-        self.imu_pub = self.create_publisher(Imu, '/probe/imu', 1)
-
-    def publish_state(self, r, stamp=None, imu_frame='base_link', attitude=None, **kwargs):
-        """Publish the state set of ``r`` and, unless imu_frame is None, its Imu."""
-        stamp = stamp or self.get_clock().now().to_msg()
-        super().publish_state(r, stamp=stamp, **kwargs)
-        if imu_frame is None:
-            return
-        msg = Imu()
-        msg.header.stamp, msg.header.frame_id = stamp, imu_frame
-        o = msg.orientation
-        o.x, o.y, o.z, o.w = attitude or r.base_orientation
-        self.imu_pub.publish(msg)
+#: test_nodes' probe publishes each state set with its Imu.
+TiltProbe = Probe
 
 
 @pytest.fixture

@@ -62,7 +62,7 @@ def in_process(scenario, config, steps, round_to_ns):
             r = read_sensors(world)
             if round_to_ns:
                 r = r.__class__(**{**r.__dict__, 't': round(r.t * 1e9) / 1e9})
-            meas = measurement_of(r, geometry.tool_mass)
+            meas = measurement_of(r, geometry.tool_mass, config.force_tilt)
             tau = law.step(meas)
             qs.append(meas.q)
             taus.append(tau)
@@ -97,6 +97,14 @@ def test_every_step_was_recorded_in_order(over_ros):
     assert np.array_equal(stamps, np.arange(steps) * dt_ns)
     assert all(gt is not None for _, _, gt in rows)
     print(f'lockstep over DDS: {info["lockstep_rate_hz"]:.0f} steps/s')
+
+
+def test_the_loops_cpu_per_step_is_read_from_each_node_process(over_ros):
+    """Both node processes' CPU time, between the first step seen and the last, per step."""
+    per_step = over_ros[1]['loop_cpu_us_per_step']
+    assert set(per_step) == {'sim', 'controller'}
+    # each process works at every step: its CPU time grows while the loop runs
+    assert all(v > 0.0 for v in per_step.values()), per_step
 
 
 def test_lockstep_matches_the_in_process_loop_bit_for_bit(over_ros):

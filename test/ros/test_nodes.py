@@ -60,6 +60,7 @@ from ros_fixtures import spin_for
 from ros_fixtures import spin_until
 from ros_fixtures import WAIT_FOR_EVERY_COMMAND
 from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
@@ -67,7 +68,8 @@ from std_srvs.srv import Trigger
 pytestmark = pytest.mark.ros
 
 SIM_REMAPS = ['--ros-args', '-r', 'joint_states:=/sim/joint_states', '-r', 'odom:=/sim/odom',
-              '-r', 'wrench:=/sim/wrench', '-r', '~/effort_commands:=/sim/effort_commands']
+              '-r', 'wrench:=/sim/wrench', '-r', 'imu:=/sim/imu',
+              '-r', '~/effort_commands:=/sim/effort_commands']
 
 
 @pytest.fixture(scope='module')
@@ -88,6 +90,7 @@ class Probe(Node):
         self.js_pub = self.create_publisher(JointState, prefix + '/joint_states', 1)
         self.odom_pub = self.create_publisher(Odometry, prefix + '/odom', 1)
         self.wrench_pub = self.create_publisher(WrenchStamped, prefix + '/wrench', 1)
+        self.imu_pub = self.create_publisher(Imu, prefix + '/imu', 1)   # force_tilt's attitude
         self.commands = []
         self.diagnostics = []
         self.create_subscription(Float64MultiArray, commands,
@@ -100,12 +103,29 @@ class Probe(Node):
                 self.diagnostics.append((s.level, s.message,
                                          {kv.key: kv.value for kv in s.values}))
 
-    def publish_state(self, r, stamp=None, **kwargs):
-        """Publish one (joint_states, odom, wrench) set from SensorReadings ``r``."""
-        js, odom, wrench = self.messages(r, stamp or self.get_clock().now().to_msg(), **kwargs)
+    def publish_state(self, r, stamp=None, imu_frame='base_link', attitude=None, **kwargs):
+        """
+        Publish one (joint_states, odom, wrench) set from SensorReadings ``r``, and its Imu.
+
+        The Imu (the base's attitude, r's unless given) goes with the same
+        stamp, unless imu_frame is None.
+        """
+        stamp = stamp or self.get_clock().now().to_msg()
+        js, odom, wrench = self.messages(r, stamp, **kwargs)
         self.js_pub.publish(js)
         self.odom_pub.publish(odom)
         self.wrench_pub.publish(wrench)
+        if imu_frame is not None:
+            self.imu_pub.publish(self.imu_message(r, stamp, imu_frame, attitude))
+
+    @staticmethod
+    def imu_message(r, stamp, frame='base_link', attitude=None):
+        """Return the Imu of SensorReadings ``r`` (its attitude unless given) at stamp."""
+        msg = Imu()
+        msg.header.stamp, msg.header.frame_id = stamp, frame
+        o = msg.orientation
+        o.x, o.y, o.z, o.w = attitude or r.base_orientation
+        return msg
 
     def messages(self, r, stamp, frame='tip_ft_sensor', names=None, positions=None,
                  order=(0, 1, 2, 3, 4), odom_frames=('odom', 'base_link')):
@@ -172,7 +192,8 @@ def controller_graph():
     """
     with ros_context(domain_id(10)) as context:
         args = ['--ros-args', '-r', 'joint_states:=/probe/joint_states',
-                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench']
+                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench',
+                '-r', 'imu:=/probe/imu']
         sim_time = [Parameter('use_sim_time', value=True)]
         controller = ControllerNode(context=context, cli_args=args,
                                     parameter_overrides=sim_time)
@@ -468,6 +489,7 @@ def test_a_big_endian_state_still_reaches_the_controller(controller_graph, readi
         controller._on_joint_states(serialize_message(js))
         controller._on_odom(serialize_message(odom))
         controller._on_wrench(serialize_message(wrench))
+        controller._on_imu(serialize_message(probe.imu_message(readings, stamp)))
     finally:
         controller._read_odom = original
     assert seen and spin_until(executor, lambda: len(probe.commands) > n, 2.0)
@@ -479,7 +501,8 @@ def test_state_batch_sends_every_cycle_in_batches(readings):
     """state_batch 3: one ~/state message per 3 cycles, layout [cycles, fields], no row lost."""
     with ros_context(domain_id(16)) as context:
         args = ['--ros-args', '-r', 'joint_states:=/probe/joint_states',
-                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench']
+                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench',
+                '-r', 'imu:=/probe/imu']
         sim_time = Parameter('use_sim_time', value=True)
         controller = ControllerNode(context=context, cli_args=args, parameter_overrides=[
             Parameter('state_batch', value=3), sim_time])
@@ -683,7 +706,8 @@ def test_an_infeasible_task_is_not_driven_and_says_why(readings):
     """lambda_d 40 N needs more of the stroke than its 30 N limit: zero efforts, ERROR, reason."""
     with ros_context(domain_id(11)) as context:
         args = ['--ros-args', '-r', 'joint_states:=/probe/joint_states',
-                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench']
+                '-r', 'odom:=/probe/odom', '-r', 'wrench:=/probe/wrench',
+                '-r', 'imu:=/probe/imu']
         params = [Parameter('use_sim_time', value=True), Parameter('desired.force', value=40.0)]
         controller = ControllerNode(context=context, cli_args=args, parameter_overrides=params)
         probe = Probe(context, parameter_overrides=params[:1])

@@ -46,7 +46,8 @@ from visualization_msgs.msg import MarkerArray
 pytestmark = pytest.mark.ros
 
 SIM_REMAPS = ['--ros-args', '-r', 'joint_states:=/sim/joint_states', '-r', 'odom:=/sim/odom',
-              '-r', 'wrench:=/sim/wrench', '-r', '~/effort_commands:=/sim/effort_commands']
+              '-r', 'wrench:=/sim/wrench', '-r', 'imu:=/sim/imu',
+              '-r', '~/effort_commands:=/sim/effort_commands']
 LINE = {'desired.path': 'line', 'desired.start_x': 0.0, 'desired.start_y': -2.0,
         'desired.heading': 0.0, 'desired.speed': 0.5, 'desired.length': 4.0,
         'desired.accel': 0.5}

@@ -58,7 +58,8 @@ pytestmark = pytest.mark.ros
 SCENARIO = package_file('config', 'scenarios', 'paper.yaml')
 CONTROLLER = package_file('config', 'controller.yaml')
 SIM_REMAPS = ['--ros-args', '-r', 'joint_states:=/sim/joint_states', '-r', 'odom:=/sim/odom',
-              '-r', 'wrench:=/sim/wrench', '-r', '~/effort_commands:=/sim/effort_commands']
+              '-r', 'wrench:=/sim/wrench', '-r', 'imu:=/sim/imu',
+              '-r', '~/effort_commands:=/sim/effort_commands']
 
 
 @pytest.mark.parametrize('text, match', [
@@ -125,7 +126,7 @@ def reference_taus(faults_text, steps):
             world.push_tool(inject.tool_push(r.t))
             received = inject(r)
             if received is not None:
-                tau = law.step(measurement_of(received, geometry.tool_mass))
+                tau = law.step(measurement_of(received, geometry.tool_mass, config.force_tilt))
                 taus.append(tau)
             world.apply_efforts(tau)
             world.step()
