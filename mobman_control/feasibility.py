@@ -177,8 +177,9 @@ def reasons(path, geometry, theta1, theta2, force, height, plant, samples=400):
                    f'({accel:.3g} m/s^2 on {plant.mass:.3g} kg); the wheels hold '
                    f'{max(grip, 0.0):.3g} N (friction {plant.friction:g}, unloaded by '
                    f'lambda_d), of which a path may use {plant.grip_share:.0%}')
-    mid = 0.5 * (lo + hi)
-    theta3 = 0.5 * plant.stroke if height is None else min(max(mid, 0.0), plant.stroke)
+    mid = 0.5 * (lo + hi)          # the path's stroke (mid-stroke where it is not known)
+    known = height is not None and math.isfinite(mid)
+    theta3 = min(max(mid, 0.0), plant.stroke) if known else 0.5 * plant.stroke
     sine = plant.incline if height is None else steepest_incline(
         path, geometry, theta1, theta2, theta3, height, samples)
     tip = tip_position((0.0, 0.0, 0.0, theta1, theta2, theta3), geometry)  # heading 0: +y ahead

@@ -167,3 +167,10 @@ def test_the_paper_robots_centre_of_mass_is_ahead_of_the_axle_by_hand():
     values = plant_values(load_scenario(paper_scenario_path()).robot)
     assert values['plant.com_x'] == pytest.approx((3.8 * -0.12 + 0.05 + 2.05 * 0.5) / 7.05)
     assert (values['plant.front_support_x'], values['plant.rear_support_x']) == (1.0, -0.5)
+
+
+def test_a_horizontal_stroke_takes_the_wheel_check_at_mid_stroke():
+    """theta2 = 0: the stroke never reaches down, and the wheel check still answers."""
+    slippery = Plant(**{**BASE.__dict__, 'friction': 0.1})
+    why = reasons(Circle(0, 0, 2.0, 1.0), G, HALF_PI, 0.0, 10.0, level(Z0 - 0.15), slippery)
+    assert [w.split(':')[0] for w in why] == ['stroke', 'traction', 'wheel']
