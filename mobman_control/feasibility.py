@@ -103,6 +103,16 @@ def stroke_needed(path, geometry, theta1, theta2, height, samples=400):
     return lo, hi
 
 
+def task_stroke(lo, hi, stroke):
+    """
+    Return the theta3 the path holds the tip at: the middle of [lo, hi] in [0, stroke].
+
+    Mid-stroke where stroke_needed could not tell (a stroke that never reaches down).
+    """
+    mid = 0.5 * (lo + hi)
+    return min(max(mid, 0.0), stroke) if math.isfinite(mid) else 0.5 * stroke
+
+
 def steepest_incline(path, geometry, theta1, theta2, theta3, height, samples=400):
     """Return the largest sin(phi) of the surface under the tip along the path (phi: from up)."""
     worst = 0.0
@@ -177,9 +187,7 @@ def reasons(path, geometry, theta1, theta2, force, height, plant, samples=400):
                    f'({accel:.3g} m/s^2 on {plant.mass:.3g} kg); the wheels hold '
                    f'{max(grip, 0.0):.3g} N (friction {plant.friction:g}, unloaded by '
                    f'lambda_d), of which a path may use {plant.grip_share:.0%}')
-    mid = 0.5 * (lo + hi)          # the path's stroke (mid-stroke where it is not known)
-    known = height is not None and math.isfinite(mid)
-    theta3 = min(max(mid, 0.0), plant.stroke) if known else 0.5 * plant.stroke
+    theta3 = task_stroke(lo, hi, plant.stroke) if height is not None else 0.5 * plant.stroke
     sine = plant.incline if height is None else steepest_incline(
         path, geometry, theta1, theta2, theta3, height, samples)
     tip = tip_position((0.0, 0.0, 0.0, theta1, theta2, theta3), geometry)  # heading 0: +y ahead

@@ -413,7 +413,7 @@ def loop_cpu_per_step(cpu):
     Return {'sim': us, 'controller': us} of CPU per step between two marks, or None.
 
     cpu: {'first': (steps, {name: s}), 'last': (steps, {name: s})}, the
-    processes' CPU time (graph.cpu_seconds) when the observer had seen that
+    processes' CPU time (mobman_ros.cpu_time) when the observer had seen that
     many steps; None where a mark or a reading is missing (not Linux).
     """
     if 'first' not in cpu or 'last' not in cpu:

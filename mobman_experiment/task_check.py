@@ -23,6 +23,7 @@ the check's Plant and height; the envelope counts a refused case as
 from mobman_control.feasibility import reasons
 from mobman_control.feasibility import steepest_incline
 from mobman_control.feasibility import stroke_needed
+from mobman_control.feasibility import task_stroke
 from mobman_control.law_setup import controller_values
 from mobman_control.law_setup import law_setup
 from mobman_control.law_setup import plant_of_values
@@ -41,7 +42,7 @@ def incline_of(scenario):
     geometry, reference, _ = law_setup(scenario)
     height = Surface(scenario.surface).height
     lo, hi = stroke_needed(reference.path, geometry, reference.theta1, reference.theta2, height)
-    theta3 = min(max(0.5 * (lo + hi), 0.0), scenario.robot.stroke)
+    theta3 = task_stroke(lo, hi, scenario.robot.stroke)
     return steepest_incline(reference.path, geometry, reference.theta1, reference.theta2,
                             theta3, height)
 
