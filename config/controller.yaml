@@ -246,7 +246,7 @@ controller:
     odom_frame: 'odom'
     # child_frame_id odometry must carry (the axle-centre frame its twist is given in)
     base_frame: 'base_link'
-    # check the task at start and on every ~/reference with plant.* (traction, tipping, the stroke's force); an infeasible task is refused: zero efforts, diagnostics ERROR
+    # check the task at start and on every ~/reference with plant.* (traction, the inner wheel, tipping, the stroke's force); an infeasible task is refused: zero efforts, diagnostics ERROR
     plant.check: true
     # a paired state older than this (s, node clock) is refused; with none for this long, zero efforts are published
     state_timeout: 0.1

@@ -443,7 +443,8 @@ NODE_SCHEMA = (
           'child_frame_id odometry must carry (the axle-centre frame its twist is given in)'),
     _node('controller', 'plant.check', 'bool', True,
           'check the task at start and on every ~/reference with plant.* (traction, '
-          "tipping, the stroke's force); an infeasible task is refused: zero efforts, "
+          "the inner wheel, tipping, the stroke's force); an infeasible task is refused: "
+          'zero efforts, '
           'diagnostics ERROR'),
     _node('controller', 'state_timeout', 'double', 0.1,
           'a paired state older than this (s, node clock) is refused; with none for this '
