@@ -78,11 +78,12 @@ def controller_command(controller_yaml, task_params=None, sim='/sim', state_batc
 
 
 def sim_command(scenario, ground_truth=True, truth_batch=BATCH, clock_period=CLOCK_PERIOD,
-                params_file=None, lockstep_timeout=0.0, imu=False):
+                params_file=None, lockstep_timeout=0.0, imu=True):
     """
     Return the argv of the simulator process (lockstep), with an optional params file.
 
-    imu: publish ~/imu too (publish_imu), for a controller with force_tilt.
+    imu: publish ~/imu too (publish_imu, as by default), for a controller with
+    force_tilt (its default); run_lockstep asks the controller's file.
 
     lockstep_timeout 0 (the default here) waits for every command however
     loaded the host is, so the run is the in-process run's whatever the

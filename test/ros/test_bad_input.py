@@ -55,6 +55,7 @@ from rclpy.serialization import serialize_message
 from rclpy.time import Time
 from ros_fixtures import domain_id
 from ros_fixtures import ros_context
+from sensor_msgs.msg import Imu
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -152,10 +153,32 @@ def good_messages(r, ns):
     return js, odom, wrench
 
 
+def level_imu(header):
+    """Return a level base's Imu (the attitude force_tilt pairs) with the stamp of ``header``."""
+    imu = Imu()
+    imu.header.frame_id = 'base_link'
+    imu.header.stamp = header.stamp
+    imu.orientation.w = 1.0                  # level: roll and pitch 0 (the yaw is not used)
+    return imu
+
+
+def feed_imu(node, header):
+    """Offer the controller a level Imu stamped as ``header`` (force_tilt, the default)."""
+    if node._tilt:
+        node._on_imu(serialize_message(level_imu(header)))
+
+
 def feed(node, msgs, order=(0, 1, 2)):
-    """Call the three subscription callbacks in ``order``; return what was published."""
+    """
+    Call the three subscription callbacks in ``order``; return what was published.
+
+    The base's Imu of the first message's stamp goes in first: with the
+    default force_tilt the set pairs on that stamp when the three do, and
+    the last of the three completes it, as before.
+    """
     handlers = (node._on_joint_states, node._on_odom, node._on_wrench)
     n = len(node._cmd_pub.sent)
+    feed_imu(node, msgs[0].header)
     for i in order:
         handlers[i](serialize_message(msgs[i]))     # as a raw subscription gets it
     return node._cmd_pub.sent[n:]
@@ -641,6 +664,7 @@ def test_controller_raw_callbacks_take_corrupted_bytes(controller, readings, dat
     raw = [_corrupt(b, data.draw) if i in which else b for i, b in enumerate(raw)]
     handlers = (controller._on_joint_states, controller._on_odom, controller._on_wrench)
     n = len(controller._cmd_pub.sent)
+    feed_imu(controller, good_messages(readings, ns)[0].header)
     for i in data.draw(st.permutations([0, 1, 2])):
         handlers[i](raw[i])
     sent = controller._cmd_pub.sent[n:]
