@@ -113,14 +113,19 @@ def task_stroke(lo, hi, stroke):
     return min(max(mid, 0.0), stroke) if math.isfinite(mid) else 0.5 * stroke
 
 
-def steepest_incline(path, geometry, theta1, theta2, theta3, height, samples=400):
-    """Return the largest sin(phi) of the surface under the tip along the path (phi: from up)."""
+def steepest_under(poses, geometry, theta1, theta2, theta3, height):
+    """Return the largest sin(phi) of the surface under the tip, the base at each (x, y, th)."""
     worst = 0.0
-    for t in _times(path, samples):
-        x, y, th = path.pose(t)
+    for x, y, th in poses:
         tip = tip_position((x, y, th, theta1, theta2, theta3), geometry)
         worst = max(worst, incline(height, tip[0], tip[1]))
     return worst
+
+
+def steepest_incline(path, geometry, theta1, theta2, theta3, height, samples=400):
+    """Return the largest sin(phi) of the surface under the tip along the path (phi: from up)."""
+    poses = (path.pose(t) for t in _times(path, samples))
+    return steepest_under(poses, geometry, theta1, theta2, theta3, height)
 
 
 @dataclass(frozen=True)

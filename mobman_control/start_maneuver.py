@@ -44,6 +44,7 @@ from collections import namedtuple
 import math
 
 from .feasibility import GRAVITY
+from .feasibility import steepest_under
 from .kinematics import tip_position
 from .kinematics import wrap_angle
 from .paths import _check
@@ -53,7 +54,6 @@ from .paths import ramp_profile
 from .paths import ramp_state
 from .paths import RampedIn
 from .surface_models import estimated_height
-from .surface_models import incline
 
 #: Limits of the maneuver: forward speed (m/s), acceleration (m/s^2), yaw rate (rad/s),
 #: yaw acceleration (rad/s^2).
@@ -264,16 +264,11 @@ def tip_push(q, g, surface, w_hat, arm, force, poses):
     W_hat = w_hat, through the tip of the measured q); the tip is
     frictionless, so it pushes with lambda_d along the normal:
     lambda_d sin(phi) horizontally, phi the normal's angle from the vertical
-    (surface_models.incline) where the tip, with the arm at arm = (theta1_d,
+    (feasibility.steepest_under) where the tip, with the arm at arm = (theta1_d,
     theta2_d) and the measured theta3, lies over the surface.
     """
     z_hat = estimated_height(surface, tuple(w_hat), tuple(tip_position(q, g)))
-    th1, th2 = arm
-    worst = 0.0
-    for x, y, th in poses:
-        tip = tip_position((x, y, th, th1, th2, q[5]), g)
-        worst = max(worst, force * incline(z_hat, tip[0], tip[1]))
-    return worst
+    return force * steepest_under(poses, g, arm[0], arm[1], q[5], z_hat)
 
 
 def grip_limits(limits, grip, force, push):

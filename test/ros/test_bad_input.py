@@ -55,9 +55,9 @@ from rclpy.serialization import serialize_message
 from rclpy.time import Time
 from ros_fixtures import domain_id
 from ros_fixtures import ros_context
-from sensor_msgs.msg import Imu
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from test_nodes import Probe
 
 pytestmark = pytest.mark.ros
 
@@ -153,19 +153,11 @@ def good_messages(r, ns):
     return js, odom, wrench
 
 
-def level_imu(header):
-    """Return a level base's Imu (the attitude force_tilt pairs) with the stamp of ``header``."""
-    imu = Imu()
-    imu.header.frame_id = 'base_link'
-    imu.header.stamp = header.stamp
-    imu.orientation.w = 1.0                  # level: roll and pitch 0 (the yaw is not used)
-    return imu
-
-
 def feed_imu(node, header):
     """Offer the controller a level Imu stamped as ``header`` (force_tilt, the default)."""
-    if node._tilt:
-        node._on_imu(serialize_message(level_imu(header)))
+    if node._tilt:      # level: roll and pitch 0 (the yaw is not used)
+        imu = Probe.imu_message(None, header.stamp, attitude=(0.0, 0.0, 0.0, 1.0))
+        node._on_imu(serialize_message(imu))
 
 
 def feed(node, msgs, order=(0, 1, 2)):
