@@ -90,6 +90,8 @@ controller:
     start_yaw_accel: 1.0
     # start stroke check: stroke (m) to keep from each end of theta3 along the maneuver
     start_stroke_margin: 0.03
+    # start stroke check: the factor the starting surface estimate may be off by; the check predicts theta3 on W_hat / k, W_hat and k W_hat and keeps the least stroke (docs/theory.md, change 28; 1: on W_hat alone)
+    start_stroke_tolerance: 2.0
     # traction: wheel slip (m/s, wheel rim speed against the ground under it) that counts as slipping
     slip_threshold: 0.3
     # traction: rate (1/s) at which the wheel-torque factor falls while a wheel slips
@@ -126,6 +128,8 @@ controller:
     tool_inertia: true
     # start maneuver: when the estimated surface predicts that the planned turns take theta3 past start_stroke_margin of a stroke end, take the other facing or a turn the other way, whichever keeps the most stroke
     start_stroke_check: true
+    # start maneuver: when start_stroke_check finds that the planned turns leave the stroke, also try plans that first turn in place and drive 0.4 m, so that their turns sweep the tip elsewhere (docs/theory.md, change 28)
+    start_detour: true
     # take the measured force into the world frame with the base's roll and pitch from its IMU (the controller's imu topic, sensor_msgs/Imu, paired by stamp; the simulator's publish_imu) instead of taking the base as level
     force_tilt: true
     # start maneuver: keep its accelerations within what the wheels' grip (plant.*) leaves once the surface's push on the tip is held: start_accel and start_yaw_accel scaled down together, to no less than a quarter (change 26)

@@ -48,8 +48,8 @@ from .reference import resumed
 from .reference import start_limits
 from .reference import unplanned
 from .start_maneuver import grip_limits
-from .start_maneuver import stroke_margin
 from .start_maneuver import tip_push
+from .start_maneuver import tolerant_margin
 from .surface_models import rate_from_force_general
 from .traction import traction_scale
 from .traction import wheel_slip
@@ -131,8 +131,11 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
     entered from the measured state (docs/theory.md, change 17); given the
     Geometry g, with p.start_stroke_check, the maneuver keeps the stroke
     that st's estimated surface predicts (start_maneuver.stroke_margin,
-    change 22). With p.reference_governor the path is put on a clock that
-    waits for the robot (change 20; its rate is set here at every later
+    change 22), on that surface scaled by 1/k, 1 and k (k =
+    p.start_stroke_tolerance, start_maneuver.tolerant_margin) and with
+    p.start_detour among detours too (change 28). With
+    p.reference_governor the path is put on a clock that waits for the
+    robot (change 20; its rate is set here at every later
     step from the base's distance to its reference). When the pose tracker
     of the start hands over to ref.tracker, zeta is taken about the path's
     origin from then on, and L of (16) with it: its rates restart (st's
@@ -142,9 +145,11 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
         if p.start_maneuver:
             margin = None
             if g is not None and p.start_stroke_check:
-                margin = stroke_margin(q, g, ref.surface, st.surface_estimate,
-                                       (ref.theta1, ref.theta2), p.start_stroke_margin)
-            ref = entered(ref, q, q_dot, t, gripped_limits(ref, st, p, q, t, g), margin)
+                margin = tolerant_margin(q, g, ref.surface, st.surface_estimate,
+                                         (ref.theta1, ref.theta2), p.start_stroke_margin,
+                                         p.start_stroke_tolerance)
+            ref = entered(ref, q, q_dot, t, gripped_limits(ref, st, p, q, t, g), margin,
+                          p.start_detour)
         if p.reference_governor:
             ref = governed(ref, t)
             st.clock = ref.path.state()

@@ -184,6 +184,10 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
     Spec('start_stroke_margin', 'double', 0.03, 0.0, 1.0,
          'start stroke check: stroke (m) to keep from each end of theta3 along the maneuver',
          live=False),
+    Spec('start_stroke_tolerance', 'double', 2.0, 1.0, 100.0,
+         'start stroke check: the factor the starting surface estimate may be off by; the '
+         'check predicts theta3 on W_hat / k, W_hat and k W_hat and keeps the least stroke '
+         '(docs/theory.md, change 28; 1: on W_hat alone)', live=False, paper=1.0),
     # Traction (docs/theory.md, change 19; mobman_control.traction).
     Spec('slip_threshold', 'double', 0.3, 1e-6, 100.0,
          'traction: wheel slip (m/s, wheel rim speed against the ground under it) that '
@@ -237,6 +241,11 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          description='start maneuver: when the estimated surface predicts that the planned '
          'turns take theta3 past start_stroke_margin of a stroke end, take the other facing '
          'or a turn the other way, whichever keeps the most stroke', paper=False),
+    Spec('start_detour', 'bool', True, live=False,
+         description='start maneuver: when start_stroke_check finds that the planned turns '
+         'leave the stroke, also try plans that first turn in place and drive 0.4 m, '
+         'so that their turns sweep the tip elsewhere (docs/theory.md, change 28)',
+         paper=False),
     Spec('force_tilt', 'bool', True, live=False,
          description="take the measured force into the world frame with the base's roll "
          "and pitch from its IMU (the controller's imu topic, sensor_msgs/Imu, paired by "

@@ -234,17 +234,18 @@ def start_limits(config):
                        config.start_yaw_accel)
 
 
-def entered(reference, q, q_dot, t, limits, margin=None):
+def entered(reference, q, q_dot, t, limits, margin=None, detour=False):
     """
     Return reference with its path entered from the robot's measured state at t.
 
     q, q_dot: the law's (x, y, theta, ...) and their rates; the forward speed
     is v0 = -x_dot sin(theta) + y_dot cos(theta), the yaw rate theta_dot
     (mobman_control.start_maneuver.plan_start; margin: the predicted stroke
-    margin of a base pose, start_maneuver.stroke_margin, or None).
+    margin of a base pose, start_maneuver.stroke_margin, or None; detour:
+    with a margin, the detours of change 28 are candidates too).
     """
     v0, w0 = base_velocity(q, q_dot)
     path = plan_start(task_path(reference.path), (q[0], q[1], q[2]), v0, w0, t, limits,
-                      margin)
+                      margin, detour)
     until = path.t_settled if isinstance(path, StartManeuver) else -math.inf
     return replace(reference, path=path, start_until=until)

@@ -41,6 +41,7 @@ already on the path's start pose at its start velocity gets no maneuver.
 """
 
 from collections import namedtuple
+import itertools
 import math
 
 from .feasibility import GRAVITY
@@ -73,6 +74,15 @@ HOLD = 1.0
 
 #: The least share of start_accel and start_yaw_accel that the grip leaves a start (change 26).
 GRIP_FLOOR = 0.25
+
+#: The detours of change 28: a turn in place by each of these angles (rad; 0: none) and a
+#: straight drive by each of these distances (m), before one of the eight plans.
+DETOUR_TURNS = tuple(k * math.pi / 3.0 for k in range(-3, 4))
+DETOUR_DRIVES = (-0.4, 0.4)
+#: A detour may take this much longer (s) than the default plan.
+DETOUR_TIME = 4.0
+#: Least stroke margins (m) that differ by less than this count as one (change 28).
+MARGIN_STEP = 1e-4
 
 #: One piece of the maneuver: it starts at t0 (s) at pose (x, y, theta) and lasts T (s).
 _Piece = namedtuple('_Piece', 'kind t0 T x y th a b c')
@@ -170,6 +180,17 @@ def _turns(short):
     return short, short - math.copysign(2.0 * math.pi, short)
 
 
+def _braked(start_pose, v0, w0, t0, limits):
+    """Return ([the brake piece] or [], (t, x, y, th) where the robot comes to rest)."""
+    x, y, th = start_pose
+    if v0 == 0.0 and w0 == 0.0:
+        return [], (t0, x, y, th)
+    T = max(0.5 * math.pi * abs(v0) / limits.accel,
+            0.5 * math.pi * abs(w0) / limits.yaw_accel)
+    head = [_Piece('brake', t0, T, x, y, th, v0, w0, 0.0)]
+    return head, _end(head[-1])
+
+
 def _plans(start_pose, v0, w0, t0, target, limits, every):
     """
     Yield the candidate piece lists onto target, the default first (plan_pieces).
@@ -179,13 +200,7 @@ def _plans(start_pose, v0, w0, t0, target, limits, every):
     facing, and each turn either way.
     """
     x, y, th = start_pose
-    head = []
-    cursor = (t0, x, y, th)
-    if v0 != 0.0 or w0 != 0.0:
-        T = max(0.5 * math.pi * abs(v0) / limits.accel,
-                0.5 * math.pi * abs(w0) / limits.yaw_accel)
-        head.append(_Piece('brake', t0, T, x, y, th, v0, w0, 0.0))
-        cursor = _end(head[-1])
+    head, cursor = _braked(start_pose, v0, w0, t0, limits)
     dx, dy = target[0] - cursor[1], target[1] - cursor[2]
     distance = math.hypot(dx, dy)
     facing = math.atan2(-dx, dy)                  # the heading whose forward axis is (dx, dy)
@@ -219,6 +234,34 @@ def _finish(pieces, at, turn, target, start, limits):
         pieces.append(_Piece('hold', t0, HOLD, x, y, th, 0.0, 0.0, 0.0))
     shift = target[2] - _end(pieces[-1])[3]       # a whole number of turns, to float noise
     return [p._replace(th=p.th + shift) for p in pieces]
+
+
+def _detours(start_pose, v0, w0, t0, target, limits):
+    """
+    Yield the detours of change 28: the plans that move the base before the eight.
+
+    Each brakes (if it must), turns in place by a DETOUR_TURNS angle, drives
+    straight by a DETOUR_DRIVES distance, then follows one of the eight
+    plans of _plans from where it stopped: their turns in place happen
+    elsewhere, where they may sweep the tip over less of the surface's slope.
+    """
+    head, cursor = _braked(start_pose, v0, w0, t0, limits)
+    for turn in DETOUR_TURNS:
+        for drive in DETOUR_DRIVES:
+            pieces, at = list(head), cursor
+            if turn != 0.0:
+                pieces.append(_moved('turn', at, turn, limits.yaw_rate, limits.yaw_accel))
+                at = _end(pieces[-1])
+            pieces.append(_moved('drive', at, drive, limits.speed, limits.accel))
+            at = _end(pieces[-1])
+            for rest in _plans(at[1:], 0.0, 0.0, at[0], target, limits, True):
+                shift = rest[0].th - at[3]        # whole turns (rest ends on target[2])
+                yield [p._replace(th=p.th + shift) for p in pieces] + rest
+
+
+def _duration(pieces):
+    """Return how long (s) the pieces take."""
+    return pieces[-1].t0 + pieces[-1].T - pieces[0].t0
 
 
 def _worst(pieces, margin, samples=16):
@@ -256,6 +299,21 @@ def stroke_margin(q, g, surface, w_hat, arm, keep):
     return margin
 
 
+def tolerant_margin(q, g, surface, w_hat, arm, keep, tolerance):
+    """
+    Return margin(x, y, theta): the least stroke_margin over W_hat / k, W_hat and k W_hat.
+
+    k = tolerance >= 1 (change 28): the surface the law starts from may be
+    off by that factor either way, so a plan is scored by the stroke it
+    keeps on the worst of the three; tolerance 1 is stroke_margin itself.
+    """
+    if tolerance == 1.0:
+        return stroke_margin(q, g, surface, w_hat, arm, keep)
+    margins = [stroke_margin(q, g, surface, tuple(w * f for w in w_hat), arm, keep)
+               for f in (1.0 / tolerance, 1.0, tolerance)]
+    return lambda x, y, th: min(m(x, y, th) for m in margins)
+
+
 def tip_push(q, g, surface, w_hat, arm, force, poses):
     """
     Return the largest horizontal push (N) of lambda_d on the tip with the base at poses.
@@ -290,7 +348,7 @@ def grip_limits(limits, grip, force, push):
     return limits._replace(accel=limits.accel * k, yaw_accel=limits.yaw_accel * k)
 
 
-def plan_pieces(start_pose, v0, w0, t0, target, limits, margin=None):
+def plan_pieces(start_pose, v0, w0, t0, target, limits, margin=None, detour=False):
     """
     Return the pieces from the robot's (pose, v0, w0) at t0 to rest on the target pose.
 
@@ -301,28 +359,43 @@ def plan_pieces(start_pose, v0, w0, t0, target, limits, margin=None):
     the stroke) of the base at that pose (start_stroke_margin). When the
     default plan's least margin is negative, the candidate with the largest
     least margin is taken instead (the other facing, a turn the longer way;
-    the earlier candidate on a tie).
+    the earlier candidate on a tie). With detour (change 28), the detours
+    (_detours) that take at most DETOUR_TIME longer than the default are
+    candidates too, and the choice is the largest least margin in steps of
+    MARGIN_STEP, then the shortest plan, then the earlier one.
     """
     plans = _plans(start_pose, v0, w0, t0, target, limits, False)
     default = next(plans)
     if margin is None or _worst(default, margin) >= 0.0:
         return default
-    scored = [(_worst(p, margin), -k, p) for k, p in
-              enumerate(_plans(start_pose, v0, w0, t0, target, limits, True))]
-    return max(scored, key=lambda s: s[:2])[2]
+    eight = list(_plans(start_pose, v0, w0, t0, target, limits, True))
+    if not detour:
+        scored = [(_worst(p, margin), -k, p) for k, p in enumerate(eight)]
+        return max(scored, key=lambda s: s[:2])[2]
+    longest = _duration(default) + DETOUR_TIME
+    best, best_key = None, None
+    for k, p in enumerate(itertools.chain(
+            eight, _detours(start_pose, v0, w0, t0, target, limits))):
+        took = _duration(p)
+        if k >= len(eight) and took > longest:
+            continue
+        key = (round(_worst(p, margin) / MARGIN_STEP), -took)
+        if best_key is None or key > best_key:          # the earlier one on a tie
+            best, best_key = p, key
+    return best
 
 
 class StartManeuver(Path):
     """The planned pieces from the robot's first state, then the path (delayed to join)."""
 
-    def __init__(self, path, start_pose, v0, w0, t0, limits, margin=None):
+    def __init__(self, path, start_pose, v0, w0, t0, limits, margin=None, detour=False):
         """Plan from the robot's pose (x, y, theta), v0, omega0 at t0 onto path (plan_pieces)."""
         for key, value in zip(StartLimits._fields, limits):
             _check(f'start_{key}', value, positive=True)
         self.task = path
         inner = path if starts_at_rest(path) else RampedIn(path, ramp_time(path, limits))
         start = inner.pose(0.0)
-        self.pieces = plan_pieces(start_pose, v0, w0, t0, start, limits, margin)
+        self.pieces = plan_pieces(start_pose, v0, w0, t0, start, limits, margin, detour)
         self.t_start = float(t0)
         end = _end(self.pieces[-1])
         self.t_join = end[0]
@@ -378,13 +451,13 @@ class StartManeuver(Path):
         return self.joined.acceleration(t) if s is None else s[5:7]
 
 
-def plan_start(path, pose, v0, w0, t0, limits, margin=None):
+def plan_start(path, pose, v0, w0, t0, limits, margin=None, detour=False):
     """
     Return the path the law tracks from a robot at pose, moving at (v0, w0), at t0.
 
     path itself when the robot is on the path's state at t0 (within ON_PATH);
-    else a StartManeuver onto the path's start (margin: see plan_pieces).
+    else a StartManeuver onto the path's start (margin, detour: see plan_pieces).
     """
     if on_path(path, t0, pose, v0, w0):
         return path
-    return StartManeuver(path, pose, v0, w0, t0, limits, margin)
+    return StartManeuver(path, pose, v0, w0, t0, limits, margin, detour)

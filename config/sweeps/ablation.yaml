@@ -62,6 +62,10 @@ cases:
     set: [start_grip=false]
   - name: no force_tilt (before 27)
     set: [force_tilt=false]
+  - name: no start detours (before 28)
+    set: [start_detour=false]
+  - name: start_stroke_tolerance 1 (before 28)
+    set: [start_stroke_tolerance=1.0]
   - name: start_yaw_accel 2
     set: [start_yaw_accel=2.0]
   - name: start_accel 0.5

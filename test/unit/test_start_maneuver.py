@@ -45,10 +45,14 @@ from mobman_control.paths import Waypoints
 from mobman_control.reference import entered
 from mobman_control.reference import Reference
 from mobman_control.reference import start_limits
+from mobman_control.start_maneuver import _duration
+from mobman_control.start_maneuver import _plans
 from mobman_control.start_maneuver import _STEPS
 from mobman_control.start_maneuver import _worst
+from mobman_control.start_maneuver import DETOUR_TIME
 from mobman_control.start_maneuver import GRIP_FLOOR
 from mobman_control.start_maneuver import grip_limits
+from mobman_control.start_maneuver import MARGIN_STEP
 from mobman_control.start_maneuver import NEAR
 from mobman_control.start_maneuver import plan_start
 from mobman_control.start_maneuver import RAMP_PEAK
@@ -57,6 +61,7 @@ from mobman_control.start_maneuver import StartLimits
 from mobman_control.start_maneuver import StartManeuver
 from mobman_control.start_maneuver import stroke_margin
 from mobman_control.start_maneuver import tip_push
+from mobman_control.start_maneuver import tolerant_margin
 from mobman_control.surface_models import incline
 from mobman_control.surface_models import Paraboloid
 from mobman_sim.robot_description import generate_urdf
@@ -329,15 +334,119 @@ def test_the_checked_plan_joins_the_path_and_keeps_at_least_the_defaults_stroke(
         assert _worst(m.pieces, margin) >= _worst(default.pieces, margin)
 
 
-def lhs09_first_step(values, reference):
-    """Return the law of the config values after its first step from lhs-09's start."""
-    pose, v0 = LHS09['pose'], LHS09['v0']
+# -- the tolerance on the starting estimate (start_stroke_tolerance) ---------------------
+
+def test_the_tolerant_margin_is_the_least_over_the_three_estimates():
+    """k: the least of stroke_margin on W_hat / k, W_hat, k W_hat; k = 1: stroke_margin."""
+    q = (2.0, 0.0, 0.0, math.pi / 2, math.pi / 2, 0.1)
+    args = (q, Geometry(), Paraboloid())
+    arm = (math.pi / 2, math.pi / 2)
+    w = (0.03, 0.03)
+    one = stroke_margin(*args, w, arm, 0.01)
+    assert tolerant_margin(*args, w, arm, 0.01, 1.0)(2.0, 0.0, 1.0) == one(2.0, 0.0, 1.0)
+    k = 3.0
+    each = [stroke_margin(*args, (w[0] * f, w[1] * f), arm, 0.01) for f in (1.0 / k, 1.0, k)]
+    tol = tolerant_margin(*args, w, arm, 0.01, k)
+    for pose in ((2.0, 0.0, 0.0), (2.0, 0.0, math.pi / 2), (1.8, 0.3, -2.0)):
+        assert tol(*pose) == min(m(*pose) for m in each)
+        assert tol(*pose) <= one(*pose)
+    # Facing the centre the tip rises: the stroke shortens most on k W_hat.
+    inward = (2.0, 0.0, math.pi / 2)
+    assert tol(*inward) == each[2](*inward) < one(*inward)
+
+
+def test_a_tolerance_finds_a_short_stroke_that_an_estimate_well_under_the_surface_misses():
+    """lhs-09 started from 0.3 of its alpha: on that alone the default looks fine; it is not."""
+    path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
+    true = steep_margin(pose, keep=0.0)
     q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
+    low = (0.3 * STEEP, 0.3 * STEEP)
+
+    def plan(k):
+        margin = tolerant_margin(q, Geometry(), Paraboloid(), low, (math.pi / 2, math.pi / 2),
+                                 0.03, k)
+        return plan_start(path, pose, v0, 0.0, 0.0, LIMITS, margin).pieces
+    default = plan_start(path, pose, v0, 0.0, 0.0, LIMITS).pieces
+    assert plan(1.0) == default
+    assert least_margin(default, true) < -0.1
+    assert least_margin(plan(2.0), true) > 0.0
+
+
+# -- the detours (start_detour) --------------------------------------------------------
+
+# The envelope's seed-6 lhs-30: alpha 0.068, a circle of 2.46 m, the robot 0.41 m off its
+# start, turned 0.47 rad, at theta3 = 0.1 m.
+LHS30 = {'path': Circle(0.0, 0.0, 2.4582, 0.7306), 'pose': (2.8665, -0.0634, 0.4692),
+         'v0': -0.0463, 'alpha': 0.068}
+
+
+def test_a_detour_keeps_the_stroke_where_none_of_the_eight_plans_does():
+    """lhs-30: every plan of the eight turns where the tip leaves the stroke; a detour does not."""
+    path, pose, v0 = LHS30['path'], LHS30['pose'], LHS30['v0']
+    margin = steep_margin(pose, alpha=LHS30['alpha'], keep=0.03)
+    target = path.pose(0.0)
+    eight = list(_plans(pose, v0, 0.0, 0.0, target, LIMITS, True))
+    assert len(eight) == 8
+    assert max(least_margin(p, margin) for p in eight) < -0.05
+    default = plan_start(path, pose, v0, 0.0, 0.0, LIMITS, margin)
+    m = plan_start(path, pose, v0, 0.0, 0.0, LIMITS, margin, detour=True)
+    assert least_margin(m.pieces, margin) > 0.0
+    assert _duration(m.pieces) <= _duration(default.pieces) + DETOUR_TIME + 1e-9
+    # brake, the detour's turn and drive, then one of the eight from there
+    kinds = [p.kind for p in m.pieces[:3]]
+    assert kinds in (['brake', 'turn', 'drive'], ['brake', 'drive', 'turn'])
+    xs, ys, ths = m.joined.inner.pose(0.0)
+    xe, ye, the = m.pose(m.t_join - 1e-9)
+    assert math.hypot(xe - xs, ye - ys) < 1e-6 and abs(the - ths) < 1e-6
+    assert max(abs(r) for r in m.velocity(m.t_join - 1e-9)) < 1e-6
+
+
+def test_a_detour_is_only_looked_for_when_the_default_falls_short():
+    """lhs-09's default keeps a flat surface's stroke: with detours on, it is still taken."""
+    path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
+    flat = steep_margin(pose, alpha=1e-4, keep=0.01)
+    default = plan_start(path, pose, v0, 0.0, 0.0, LIMITS)
+    assert plan_start(path, pose, v0, 0.0, 0.0, LIMITS, flat, detour=True).pieces == \
+        default.pieces
+
+
+@pytest.mark.parametrize('name', sorted(PATHS))
+@settings(max_examples=examples(20), deadline=None)
+@given(start=starts, alpha=st.floats(0.0, 0.1))
+def test_a_detoured_plan_joins_the_path_and_keeps_at_least_the_best_of_the_eight(
+        name, start, alpha):
+    """With detours the plan still begins on the robot and ends on the start, at rest."""
+    path = PATHS[name]
+    offset, direction, heading, v0, w0, t0 = start
+    pose = start_of(path, offset, direction, heading, v0, w0)
+    margin = steep_margin(pose, alpha=alpha, keep=0.03)
+    eight = plan_start(path, pose, v0, w0, t0, LIMITS, margin)
+    m = plan_start(path, pose, v0, w0, t0, LIMITS, margin, detour=True)
+    x, y, th = m.pose(t0)
+    assert math.hypot(x - pose[0], y - pose[1]) < 1e-9
+    assert m.velocity(t0) == pytest.approx((v0, w0), abs=1e-12)
+    xs, ys, ths = m.joined.inner.pose(0.0)
+    xe, ye, the = m.pose(m.t_join - 1e-9)
+    assert math.hypot(xe - xs, ye - ys) < 1e-6 and abs(the - ths) < 1e-6
+    assert max(abs(r) for r in m.velocity(m.t_join - 1e-9)) < 1e-6
+    assert _worst(m.pieces, margin) >= _worst(eight.pieces, margin) - MARGIN_STEP
+
+
+def first_step(values, reference, case=None, th3=0.1):
+    """Return the law of the config values after its first step from case's start (lhs-09)."""
+    case = LHS09 if case is None else case
+    pose, v0 = case['pose'], case['v0']
+    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, th3)
     q_dot = (-v0 * math.sin(pose[2]), v0 * math.cos(pose[2]), 0.0, 0.0, 0.0, 0.0)
     urdf = generate_urdf(load_scenario(paper_scenario_path()).robot)
     law = make_law(make_config(values), Geometry(), reference, 0.001, urdf=urdf)
     law.step(measurement(q, q_dot))
     return law
+
+
+def lhs09_first_step(values, reference):
+    """Return the law of the config values after its first step from lhs-09's start."""
+    return first_step(values, reference)
 
 
 @pytest.mark.parametrize('kind', ['adaptive', 'computed_torque'])
@@ -351,6 +460,29 @@ def test_the_law_checks_the_stroke_only_with_its_switch(kind):
         plans[check] = law.reference.path.inner.pieces        # under the governed clock
     assert plans[False] == plan_start(path, pose, v0, 0.0, 0.0, LIMITS).pieces
     assert plans[True] != plans[False]
+
+
+@pytest.mark.parametrize('kind', ['adaptive', 'computed_torque'])
+def test_the_law_takes_a_detour_only_with_its_switch(kind):
+    """From lhs-30's start on its surface start_detour changes the plan; off, the eight's."""
+    path, pose, v0 = LHS30['path'], LHS30['pose'], LHS30['v0']
+    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
+    alpha = LHS30['alpha']
+    margin = tolerant_margin(q, Geometry(), Paraboloid(), (alpha, alpha),
+                             (math.pi / 2, math.pi / 2), 0.03, 2.0)   # the defaults
+    plans = {}
+    for on in (True, False):
+        law = first_step({'law': kind, 'start_detour': on, 'surface_initial': LHS30['alpha']},
+                         Reference(path=path), LHS30)
+        plans[on] = law.reference.path.inner.pieces
+
+    def same(a, b):             # v0 comes back from x_dot, y_dot within float noise
+        return [p.kind for p in a] == [p.kind for p in b] and all(
+            tuple(p[1:]) == pytest.approx(tuple(r[1:]), abs=1e-12) for p, r in zip(a, b))
+    assert same(plans[False], plan_start(path, pose, v0, 0.0, 0.0, LIMITS, margin).pieces)
+    assert same(plans[True], plan_start(path, pose, v0, 0.0, 0.0, LIMITS, margin,
+                                        detour=True).pieces)
+    assert not same(plans[True], plans[False])
 
 
 # -- the start within the grip (start_grip) --------------------------------------------
