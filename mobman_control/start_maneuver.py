@@ -274,6 +274,23 @@ def _worst(pieces, margin, samples=16):
     return worst
 
 
+def _least_steps(pieces, margin, need, samples=16):
+    """
+    Return _worst's least margin in whole MARGIN_STEPs, or None once it falls below need.
+
+    The steps only fall as the poses go by, so a plan that cannot reach
+    need is given up at the first pose that shows it (the choice is the
+    same, made sooner).
+    """
+    worst = math.inf
+    for p in pieces:
+        for i in range(samples + 1):
+            worst = min(worst, margin(*_STEPS[p.kind](p.T * i / samples, p)[:3]))
+            if round(worst / MARGIN_STEP) < need:
+                return None
+    return round(worst / MARGIN_STEP)
+
+
 def stroke_margin(q, g, surface, w_hat, arm, keep):
     """
     Return margin(x, y, theta): the stroke the base at that pose leaves, predicted (m).
@@ -379,9 +396,12 @@ def plan_pieces(start_pose, v0, w0, t0, target, limits, margin=None, detour=Fals
         took = _duration(p)
         if k >= len(eight) and took > longest:
             continue
-        key = (round(_worst(p, margin) / MARGIN_STEP), -took)
-        if best_key is None or key > best_key:          # the earlier one on a tie
-            best, best_key = p, key
+        need = -math.inf                                # the least step that would win
+        if best_key is not None:
+            need = best_key[0] + (0 if -took > best_key[1] else 1)
+        steps = _least_steps(p, margin, need)
+        if steps is not None:                           # the earlier one on a tie
+            best, best_key = p, (steps, -took)
     return best
 
 
