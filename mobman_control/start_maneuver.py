@@ -280,12 +280,15 @@ def _least_steps(pieces, margin, need, samples=16):
 
     The steps only fall as the poses go by, so a plan that cannot reach
     need is given up at the first pose that shows it (the choice is the
-    same, made sooner).
+    same, made sooner). A margin that is not a number gives the plan up too.
     """
     worst = math.inf
     for p in pieces:
         for i in range(samples + 1):
-            worst = min(worst, margin(*_STEPS[p.kind](p.T * i / samples, p)[:3]))
+            value = margin(*_STEPS[p.kind](p.T * i / samples, p)[:3])
+            if value != value:                          # NaN: no margin to score
+                return None
+            worst = min(worst, value)
             if round(worst / MARGIN_STEP) < need:
                 return None
     return round(worst / MARGIN_STEP)
@@ -402,7 +405,7 @@ def plan_pieces(start_pose, v0, w0, t0, target, limits, margin=None, detour=Fals
         steps = _least_steps(p, margin, need)
         if steps is not None:                           # the earlier one on a tie
             best, best_key = p, (steps, -took)
-    return best
+    return default if best is None else best
 
 
 class StartManeuver(Path):

@@ -410,6 +410,25 @@ def test_a_detour_is_only_looked_for_when_the_default_falls_short():
         default.pieces
 
 
+def test_a_margin_that_is_not_a_number_leaves_the_default_plan():
+    """No candidate can be scored on NaN: the detour search keeps the default, no exception."""
+    path, pose, v0 = LHS30['path'], LHS30['pose'], LHS30['v0']
+    default = plan_start(path, pose, v0, 0.0, 0.0, LIMITS)
+    calls = []
+
+    def short_then_nan(x, y, th):        # the default looks short, then nothing scores
+        calls.append(1)
+        return -1.0 if len(calls) == 1 else math.nan
+    m = plan_start(path, pose, v0, 0.0, 0.0, LIMITS, short_then_nan, detour=True)
+    assert len(calls) > 17 * len(default.pieces)             # candidates were tried
+    assert m.pieces == default.pieces
+    short = steep_margin(pose, alpha=LHS30['alpha'], keep=0.03)
+    flaky = plan_start(path, pose, v0, 0.0, 0.0, LIMITS,
+                       lambda x, y, th: math.nan if abs(th) > 3.0 else short(x, y, th),
+                       detour=True)
+    assert least_margin(flaky.pieces, short) > 0.0          # a scorable detour still wins
+
+
 @pytest.mark.parametrize('name', sorted(PATHS))
 @settings(max_examples=examples(20), deadline=None)
 @given(start=starts, alpha=st.floats(0.0, 0.1))
