@@ -310,18 +310,8 @@ def test_a_plan_within_the_stroke_is_kept():
     assert plan_start(path, pose, v0, 0.0, 0.0, LIMITS, flat).pieces == default.pieces
 
 
-@pytest.mark.parametrize('name', sorted(PATHS))
-@settings(max_examples=examples(30), deadline=None)
-@given(start=starts, alpha=st.floats(0.0, 0.1))
-def test_the_checked_plan_joins_the_path_and_keeps_at_least_the_defaults_stroke(
-        name, start, alpha):
-    """Whatever the candidate taken, it begins on the robot and ends on the start at rest."""
-    path = PATHS[name]
-    offset, direction, heading, v0, w0, t0 = start
-    pose = start_of(path, offset, direction, heading, v0, w0)
-    margin = steep_margin(pose, alpha=alpha, keep=0.03)
-    default = plan_start(path, pose, v0, w0, t0, LIMITS)
-    m = plan_start(path, pose, v0, w0, t0, LIMITS, margin)
+def assert_starts_on_the_robot_and_joins(m, pose, v0, w0, t0):
+    """Assert that maneuver m begins on the robot's state and ends at rest on the path's start."""
     x, y, th = m.pose(t0)
     assert math.hypot(x - pose[0], y - pose[1]) < 1e-9
     assert m.velocity(t0) == pytest.approx((v0, w0), abs=1e-12)
@@ -329,9 +319,28 @@ def test_the_checked_plan_joins_the_path_and_keeps_at_least_the_defaults_stroke(
     xe, ye, the = m.pose(m.t_join - 1e-9)
     assert math.hypot(xe - xs, ye - ys) < 1e-6 and abs(the - ths) < 1e-6
     assert max(abs(r) for r in m.velocity(m.t_join - 1e-9)) < 1e-6
+
+
+@pytest.mark.parametrize('name', sorted(PATHS))
+@settings(max_examples=examples(30), deadline=None)
+@given(start=starts, alpha=st.floats(0.0, 0.1))
+def test_the_checked_plan_joins_the_path_and_keeps_at_least_the_defaults_stroke(
+        name, start, alpha):
+    """Whatever the candidate taken, with detours or not, it begins on the robot and joins."""
+    path = PATHS[name]
+    offset, direction, heading, v0, w0, t0 = start
+    pose = start_of(path, offset, direction, heading, v0, w0)
+    margin = steep_margin(pose, alpha=alpha, keep=0.03)
+    default = plan_start(path, pose, v0, w0, t0, LIMITS)
+    m = plan_start(path, pose, v0, w0, t0, LIMITS, margin)
+    assert_starts_on_the_robot_and_joins(m, pose, v0, w0, t0)
     if m.pieces != default.pieces:                        # replaced: the default fell short
         assert _worst(default.pieces, margin) < 0.0
         assert _worst(m.pieces, margin) >= _worst(default.pieces, margin)
+    detoured = plan_start(path, pose, v0, w0, t0, LIMITS, margin, detour=True)
+    assert_starts_on_the_robot_and_joins(detoured, pose, v0, w0, t0)
+    # at least the stroke of the best of the eight, to the step the choice is made in
+    assert _worst(detoured.pieces, margin) >= _worst(m.pieces, margin) - MARGIN_STEP
 
 
 # -- the tolerance on the starting estimate (start_stroke_tolerance) ---------------------
@@ -395,10 +404,7 @@ def test_a_detour_keeps_the_stroke_where_none_of_the_eight_plans_does():
     # brake, the detour's turn and drive, then one of the eight from there
     kinds = [p.kind for p in m.pieces[:3]]
     assert kinds in (['brake', 'turn', 'drive'], ['brake', 'drive', 'turn'])
-    xs, ys, ths = m.joined.inner.pose(0.0)
-    xe, ye, the = m.pose(m.t_join - 1e-9)
-    assert math.hypot(xe - xs, ye - ys) < 1e-6 and abs(the - ths) < 1e-6
-    assert max(abs(r) for r in m.velocity(m.t_join - 1e-9)) < 1e-6
+    assert_starts_on_the_robot_and_joins(m, pose, v0, 0.0, 0.0)
 
 
 def test_a_detour_is_only_looked_for_when_the_default_falls_short():
@@ -427,28 +433,6 @@ def test_a_margin_that_is_not_a_number_leaves_the_default_plan():
                        lambda x, y, th: math.nan if abs(th) > 3.0 else short(x, y, th),
                        detour=True)
     assert least_margin(flaky.pieces, short) > 0.0          # a scorable detour still wins
-
-
-@pytest.mark.parametrize('name', sorted(PATHS))
-@settings(max_examples=examples(20), deadline=None)
-@given(start=starts, alpha=st.floats(0.0, 0.1))
-def test_a_detoured_plan_joins_the_path_and_keeps_at_least_the_best_of_the_eight(
-        name, start, alpha):
-    """With detours the plan still begins on the robot and ends on the start, at rest."""
-    path = PATHS[name]
-    offset, direction, heading, v0, w0, t0 = start
-    pose = start_of(path, offset, direction, heading, v0, w0)
-    margin = steep_margin(pose, alpha=alpha, keep=0.03)
-    eight = plan_start(path, pose, v0, w0, t0, LIMITS, margin)
-    m = plan_start(path, pose, v0, w0, t0, LIMITS, margin, detour=True)
-    x, y, th = m.pose(t0)
-    assert math.hypot(x - pose[0], y - pose[1]) < 1e-9
-    assert m.velocity(t0) == pytest.approx((v0, w0), abs=1e-12)
-    xs, ys, ths = m.joined.inner.pose(0.0)
-    xe, ye, the = m.pose(m.t_join - 1e-9)
-    assert math.hypot(xe - xs, ye - ys) < 1e-6 and abs(the - ths) < 1e-6
-    assert max(abs(r) for r in m.velocity(m.t_join - 1e-9)) < 1e-6
-    assert _worst(m.pieces, margin) >= _worst(eight.pieces, margin) - MARGIN_STEP
 
 
 def first_step(values, reference, case=None, th3=0.1):
