@@ -38,6 +38,11 @@ that keeps its accelerations within the maneuver's). A start
 closer than ``NEAR`` to the path's start skips the turn and the drive, and the
 last turn moves the position by what is left (at most ``NEAR``). A robot
 already on the path's start pose at its start velocity gets no maneuver.
+
+Given a stroke margin (:func:`stroke_margin`, :func:`tolerant_margin`),
+:func:`plan_pieces` replaces a plan whose turns would take the stroke past
+its ends by the best of eight plans (change 22) or, with ``detour``, of
+those and of detours that first turn in place and drive 0.4 m (change 28).
 """
 
 from collections import namedtuple
