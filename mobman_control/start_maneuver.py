@@ -269,13 +269,18 @@ def _duration(pieces):
     return pieces[-1].t0 + pieces[-1].T - pieces[0].t0
 
 
+def _poses(pieces, samples=16):
+    """Yield the (x, y, th) of the pieces at samples + 1 even times of each."""
+    for p in pieces:
+        for i in range(samples + 1):
+            yield _STEPS[p.kind](p.T * i / samples, p)[:3]
+
+
 def _worst(pieces, margin, samples=16):
     """Return the least margin(x, y, th) over the poses of the pieces, sampled."""
     worst = math.inf
-    for p in pieces:
-        for i in range(samples + 1):
-            x, y, th = _STEPS[p.kind](p.T * i / samples, p)[:3]
-            worst = min(worst, margin(x, y, th))
+    for x, y, th in _poses(pieces, samples):
+        worst = min(worst, margin(x, y, th))
     return worst
 
 
@@ -288,14 +293,13 @@ def _least_steps(pieces, margin, need, samples=16):
     same, made sooner). A margin that is not a number gives the plan up too.
     """
     worst = math.inf
-    for p in pieces:
-        for i in range(samples + 1):
-            value = margin(*_STEPS[p.kind](p.T * i / samples, p)[:3])
-            if value != value:                          # NaN: no margin to score
-                return None
-            worst = min(worst, value)
-            if round(worst / MARGIN_STEP) < need:
-                return None
+    for pose in _poses(pieces, samples):
+        value = margin(*pose)
+        if value != value:                              # NaN: no margin to score
+            return None
+        worst = min(worst, value)
+        if round(worst / MARGIN_STEP) < need:
+            return None
     return round(worst / MARGIN_STEP)
 
 
@@ -311,16 +315,25 @@ def stroke_margin(q, g, surface, w_hat, arm, keep):
     taken at the measured theta3). The margin is its distance to the nearer
     end of [0, g.stroke], less keep.
     """
-    z_hat = estimated_height(surface, tuple(w_hat), tuple(tip_position(q, g)))
+    return _least_margin(q, g, surface, (tuple(w_hat),), arm, keep)
+
+
+def _least_margin(q, g, surface, estimates, arm, keep):
+    """Return margin(x, y, theta): stroke_margin's least over the W_hat of estimates."""
+    tip0 = tuple(tip_position(q, g))
+    heights = [estimated_height(surface, w, tip0) for w in estimates]
     th1, th2 = arm
     s2 = math.sin(th2)
     top = g.arm_base_height + 2.0 * g.l1
     fixed = 2.0 * g.l2 + g.tip_length
 
     def margin(x, y, th):
-        tip = tip_position((x, y, th, th1, th2, q[5]), g)
-        th3 = (top - z_hat(tip[0], tip[1])) / s2 - fixed
-        return min(th3, g.stroke - th3) - keep
+        tip = tip_position((x, y, th, th1, th2, q[5]), g)    # one tip for every estimate
+        least = math.inf
+        for z_hat in heights:
+            th3 = (top - z_hat(tip[0], tip[1])) / s2 - fixed
+            least = min(least, min(th3, g.stroke - th3) - keep)
+        return least
     return margin
 
 
@@ -334,9 +347,9 @@ def tolerant_margin(q, g, surface, w_hat, arm, keep, tolerance):
     """
     if tolerance == 1.0:
         return stroke_margin(q, g, surface, w_hat, arm, keep)
-    margins = [stroke_margin(q, g, surface, tuple(w * f for w in w_hat), arm, keep)
-               for f in (1.0 / tolerance, 1.0, tolerance)]
-    return lambda x, y, th: min(m(x, y, th) for m in margins)
+    return _least_margin(q, g, surface, [tuple(w * f for w in w_hat)
+                                         for f in (1.0 / tolerance, 1.0, tolerance)],
+                         arm, keep)
 
 
 def tip_push(q, g, surface, w_hat, arm, force, poses):
