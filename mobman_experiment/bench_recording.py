@@ -107,13 +107,25 @@ def recording_cost(rounds, scenario, controller, duration=10.0, domain_id=77, lo
         loops = [r['loop_cpu_us'] for r in runs[kind] if r['loop_cpu_us']]
         summary[kind]['loop_cpu_us_median'] = statistics.median(loops) if loops else None
         if kind in ratios:
-            summary[kind].update(ratio_median=statistics.median(ratios[kind]),
-                                 ratio_min=min(ratios[kind]), ratio_max=max(ratios[kind]))
-            c = cpu_ratios[kind]
-            summary[kind].update(cpu_ratio_median=statistics.median(c) if c else None,
-                                 cpu_ratio_min=min(c) if c else None,
-                                 cpu_ratio_max=max(c) if c else None)
+            summary[kind].update(_spread('ratio', ratios[kind]))
+            summary[kind].update(_spread('cpu_ratio', cpu_ratios[kind]))
     return {'summary': summary, 'ratios': ratios, 'cpu_ratios': cpu_ratios, 'runs': runs}
+
+
+def _spread(name, values):
+    """Return {name_median, name_min, name_max} of values (each None when there are none)."""
+    if not values:
+        return dict.fromkeys((f'{name}_median', f'{name}_min', f'{name}_max'))
+    return {f'{name}_median': statistics.median(values), f'{name}_min': min(values),
+            f'{name}_max': max(values)}
+
+
+def _ratio_columns(summary, name, kind):
+    """Return the (median, range) columns of one run's name ratio: 1 for the run without."""
+    if summary.get(f'{name}_median'):
+        return (f'{summary[name + "_median"]:6.3f}',
+                f'{summary[name + "_min"]:.3f}-{summary[name + "_max"]:.3f}')
+    return (f'{1:6d}', '') if kind == 'without' else (f'{"n/a":>6}', '')
 
 
 def report(result, goal=0.95):
@@ -127,15 +139,10 @@ def report(result, goal=0.95):
              'bag_same_priority': '--bag --bag-niceness 0'}
     for kind in KINDS:
         k = s[kind]
-        ratio = f'{k["ratio_median"]:6.3f}' if 'ratio_median' in k else f'{1:6d}'
-        span = (f'{k["ratio_min"]:.3f}-{k["ratio_max"]:.3f}' if 'ratio_min' in k else '')
+        ratio, span = _ratio_columns(k, 'ratio', kind)
         loop = k['loop_cpu_us_median']
         loop = f'{loop:12.1f}' if loop else f'{"n/a":>12}'
-        if k.get('cpu_ratio_median'):
-            cpu_ratio = f'{k["cpu_ratio_median"]:6.3f}'
-            cpu_span = f'{k["cpu_ratio_min"]:.3f}-{k["cpu_ratio_max"]:.3f}'
-        else:
-            cpu_ratio, cpu_span = (f'{1:6d}', '') if kind == 'without' else (f'{"n/a":>6}', '')
+        cpu_ratio, cpu_span = _ratio_columns(k, 'cpu_ratio', kind)
         lines.append(f'  {names[kind]:<34} {k["rate_hz_median"]:9.0f} {ratio} {span:>13} '
                      f'{k["cpu_s_median"]:8.2f} {k["bag_lost"]:5d} {loop} {cpu_ratio} '
                      f'{cpu_span:>13}')
