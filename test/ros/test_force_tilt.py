@@ -93,10 +93,6 @@ def readings():
         return read_sensors(world)
 
 
-#: test_nodes' probe publishes each state set with its Imu.
-TiltProbe = Probe
-
-
 @pytest.fixture
 def tilt_graph():
     """Yield (executor, controller, probe): a controller with force_tilt on /probe/*."""
@@ -106,7 +102,7 @@ def tilt_graph():
         sim_time = [Parameter('use_sim_time', value=True)]
         controller = ControllerNode(context=context, cli_args=args, parameter_overrides=[
             *sim_time, Parameter('force_tilt', value=True)])
-        probe = TiltProbe(context, parameter_overrides=sim_time)
+        probe = Probe(context, parameter_overrides=sim_time)   # each state set with its Imu
         set_graph_time(controller, probe, GRAPH_START_NS)
         with executor_with(context, controller, probe) as executor:
             assert spin_until(executor, connected(probe.js_pub, probe.odom_pub,
