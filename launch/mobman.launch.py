@@ -17,6 +17,7 @@ Start the simulator and the controller of mobman (ROS 2 Jazzy), and a recorder o
 
 ros2 launch mobman mobman.launch.py [mode:=realtime] [scenario:=FILE]
     [controller_params:=FILE] [sim_params:=FILE] [bag:=DIR]
+    [bag_reliability:=best_effort]
 
 The controller runs on sim time (the simulator publishes /clock) and reads
 the simulator's topics through remappings. The scenario builds the
@@ -27,7 +28,8 @@ must describe the same robot: the shipped files both describe the paper's.
 The arguments are checked before anything starts: mode is lockstep or
 realtime, the three files exist, bag (when given) is a folder that does not
 exist yet; a bad one stops the launch with a message naming it. bag:=DIR
-also starts the recorder (a rosbag2 MCAP bag of every topic in DIR). A
+also starts the recorder (a rosbag2 MCAP bag of every topic in DIR);
+bag_reliability is the recorder's reliability parameter. A
 controller_params file that turns force_tilt on starts the simulator with
 publish_imu. When any of the nodes exits, the whole launch shuts down.
 """
@@ -44,8 +46,11 @@ ARGUMENTS = {
     'sim_params': (('config', 'sim.yaml'),
                    'simulator parameters (ros__parameters YAML keyed by sim)'),
     'bag': ('', 'record every topic into this new folder (a rosbag2 MCAP bag); empty: off'),
+    'bag_reliability': ('reliable', "how the recorder takes the loop's topics: reliable "
+                        '(nothing lost) or best_effort (losses counted)'),
 }
 MODES = ('lockstep', 'realtime')
+RELIABILITIES = ('reliable', 'best_effort')
 FILES = ('scenario', 'controller_params', 'sim_params')
 
 
@@ -62,6 +67,9 @@ def argument_errors(values):
     bag = values.get('bag', '')
     if bag and os.path.exists(bag):
         errors.append(f"bag: '{bag}' exists already (a bag is written to a new folder)")
+    reliability = values.get('bag_reliability', RELIABILITIES[0])
+    if reliability not in RELIABILITIES:
+        errors.append(f"bag_reliability: '{reliability}' is not one of {', '.join(RELIABILITIES)}")
     return errors
 
 
@@ -121,7 +129,8 @@ def launch_setup(context, *args, **kwargs):
     if values['bag']:
         nodes.append(Node(
             package='mobman', executable='recorder', name='recorder', output='screen',
-            parameters=[{'out': os.path.abspath(values['bag'])}]))
+            parameters=[{'out': os.path.abspath(values['bag']),
+                         'reliability': values['bag_reliability']}]))
     names = ['sim', 'controller', 'recorder'][:len(nodes)]
     handlers = [
         RegisterEventHandler(OnProcessExit(

@@ -17,8 +17,9 @@ What recording a bag costs the lockstep loop (``mobman-bench --recording N``).
 
 Runs ``mobman-demo`` (the paper scenario over ROS 2, the simulator and the
 controller in their own processes) without a bag, with ``--bag`` as it is
-(the recording process at a lower CPU priority) and with ``--bag
---bag-niceness 0`` (at the loop's priority), in N rounds whose order rotates,
+(the recording process at a lower CPU priority), with ``--bag
+--bag-niceness 0`` (at the loop's priority) and with ``--bag
+--bag-reliability best_effort``, in N rounds whose order rotates,
 and reads each run's own pace
 (``lockstep_rate_hz`` in its metrics.json: steps of the controller's
 ``~/state`` per wall second), the CPU its processes took, and the CPU per
@@ -39,8 +40,9 @@ import subprocess
 import sys
 import tempfile
 
-KINDS = ('without', 'bag', 'bag_same_priority')
-FLAGS = {'without': [], 'bag': ['--bag'], 'bag_same_priority': ['--bag', '--bag-niceness', '0']}
+KINDS = ('without', 'bag', 'bag_same_priority', 'bag_best_effort')
+FLAGS = {'without': [], 'bag': ['--bag'], 'bag_same_priority': ['--bag', '--bag-niceness', '0'],
+         'bag_best_effort': ['--bag', '--bag-reliability', 'best_effort']}
 
 
 def _children_cpu():
@@ -133,25 +135,29 @@ def report(result, goal=0.95):
     s = result['summary']
     lines = [f'recording cost: {s["rounds"]} rounds of {s["duration_s"]:g} s, '
              f'load average {s["load_median"]:.2f} (median)',
-             f'  {"run":<34} {"rate (Hz)":>9} {"ratio":>6} {"range":>13} {"CPU (s)":>8} '
+             f'  {"run":<36} {"rate (Hz)":>9} {"ratio":>6} {"range":>13} {"CPU (s)":>8} '
              f'{"lost":>5} {"loop us/step":>12} {"ratio":>6} {"range":>13}']
     names = {'without': 'without a bag', 'bag': '--bag (recorder niced)',
-             'bag_same_priority': '--bag --bag-niceness 0'}
+             'bag_same_priority': '--bag --bag-niceness 0',
+             'bag_best_effort': '--bag --bag-reliability best_effort'}
     for kind in KINDS:
         k = s[kind]
         ratio, span = _ratio_columns(k, 'ratio', kind)
         loop = k['loop_cpu_us_median']
         loop = f'{loop:12.1f}' if loop else f'{"n/a":>12}'
         cpu_ratio, cpu_span = _ratio_columns(k, 'cpu_ratio', kind)
-        lines.append(f'  {names[kind]:<34} {k["rate_hz_median"]:9.0f} {ratio} {span:>13} '
+        lines.append(f'  {names[kind]:<36} {k["rate_hz_median"]:9.0f} {ratio} {span:>13} '
                      f'{k["cpu_s_median"]:8.2f} {k["bag_lost"]:5d} {loop} {cpu_ratio} '
                      f'{cpu_span:>13}')
-    met = s['bag']['ratio_median'] >= goal
-    lines.append(f"  goal: --bag keeps >= {goal:g} of the rate (median of the rounds' "
-                 f'ratios): {"met" if met else "NOT met"}')
-    cpu = s['bag'].get('cpu_ratio_median')
-    if cpu:
-        lines.append(f"  the loop's own CPU per step with --bag: {cpu:.3f} of it without "
-                     f'(goal <= {1 / goal:.3f}: {"met" if cpu <= 1 / goal else "NOT met"}; '
-                     'the simulator and the controller, from the first step seen to the last)')
+    for kind in ('bag', 'bag_best_effort'):
+        flag = names[kind].split(' (')[0]
+        met = s[kind]['ratio_median'] >= goal
+        lines.append(f"  goal: {flag} keeps >= {goal:g} of the rate (median of the rounds' "
+                     f'ratios): {"met" if met else "NOT met"}')
+        cpu = s[kind].get('cpu_ratio_median')
+        if cpu:
+            lines.append(f"  the loop's own CPU per step with {flag}: {cpu:.3f} of it "
+                         f'without (goal <= {1 / goal:.3f}: '
+                         f'{"met" if cpu <= 1 / goal else "NOT met"}; the simulator and the '
+                         'controller, from the first step seen to the last)')
     return '\n'.join(lines)

@@ -40,6 +40,7 @@ import time
 
 from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
+from mobman_ros.bag_options import RELIABILITIES
 from mobman_ros.cpu_time import cpu_seconds
 from mobman_ros.priority import RECORDER_NICENESS
 from mobman_sim.robot_description import generate_urdf
@@ -268,7 +269,8 @@ class Interrupted(Exception):
 
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
                  progress=False, log_dir=None, sim_params=None, dt=None, recorder=None,
-                 bag=None, exits=None, stop_requested=None, bag_niceness=0):
+                 bag=None, exits=None, stop_requested=None, bag_niceness=0,
+                 bag_reliability='reliable'):
     """
     Run ``steps`` lockstep control steps over DDS; return (TopicRecorder, info dict).
 
@@ -281,6 +283,8 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     once the nodes are started (mobman_ros.priority.yield_cpu: the loop's
     processes go first; mobman-demo does, by RECORDER_NICENESS; 0, the
     default, leaves it, for a caller that goes on with other work here).
+    bag_reliability: how the bag's subscriptions take the loop's topics,
+    ``reliable`` or ``best_effort`` (BagRecorder's reliability).
     stop_requested(): true to end the run early (:class:`Interrupted` is
     raised, after the nodes are stopped and the bag closed).
 
@@ -317,7 +321,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
             from mobman_ros.bag_recorder import BagRecorder
             bagged.append(BagRecorder(node, bag, custom_data={
                 'scenario': scenario_path, 'controller': controller_yaml,
-                'recorded_by': 'mobman-demo'}))
+                'recorded_by': 'mobman-demo'}, reliability=bag_reliability))
         return subscribe_rows(node, recorder.on_state, recorder.on_truth)[0]
 
     scanned = [time.monotonic()]
@@ -497,6 +501,10 @@ def build_parser():
                    help="with --bag, lower the recording process's CPU priority by N "
                    f'(nice, 0-19; default {RECORDER_NICENESS}) once the nodes run, so that '
                    'the control loop goes first; 0 keeps it')
+    p.add_argument('--bag-reliability', choices=RELIABILITIES, default=RELIABILITIES[0],
+                   help="with --bag, how the recorder takes the loop's topics: reliable "
+                   '(default; nothing lost) or best_effort (the loop does not wait on the '
+                   "recorder's acknowledgements; what it misses is counted; docs/outputs.md)")
     return p
 
 
@@ -553,7 +561,8 @@ def main(argv=None):
                                log_dir=args.out, sim_params=sim_params, dt=dt,
                                recorder=streaming, bag=bag, exits=exits,
                                stop_requested=interruption.requested,
-                               bag_niceness=args.bag_niceness)
+                               bag_niceness=args.bag_niceness,
+                               bag_reliability=args.bag_reliability)
     except (RuntimeError, TimeoutError, Interrupted) as exc:
         rec.close()
         if interruption.signum is None:

@@ -27,7 +27,11 @@ out:=DIR``; ``bag:=DIR`` of the launch file starts it).
 Nothing is lost on the recorder's side, and what would be is counted: every
 subscription is reliable (best effort only where a publisher offers no more)
 with a deep queue, and transient-local where every publisher is, so a late
-recorder still gets what those kept. Every message taken carries its
+recorder still gets what those kept. ``reliability='best_effort'`` makes
+the volatile topics' subscriptions best effort (the latched ones stay as
+their publishers offer): the loop's publishers then do not wait on the
+recorder's acknowledgements, and what the recorder misses is lost, counted
+as below. Every message taken carries its
 writer's sequence number: on a topic with one writer, a number skipped is a
 message lost, counted in :meth:`BagRecorder.lost` and written into
 metadata.yaml (``custom_data``, ``messages_lost``). The package's own topics
@@ -49,6 +53,7 @@ from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 
+from .bag_options import RELIABILITIES
 from .priority import NICEST
 from .priority import RECORDER_NICENESS
 from .priority import yield_cpu
@@ -115,21 +120,29 @@ def offered_qos(profile):
                bool(profile.avoid_ros_namespace_conventions))
 
 
-def recording_qos(publishers, durability=None):
+def recording_qos(publishers, durability=None, reliability=RELIABILITIES[0]):
     """
     Return the QoS that records everything the publishers send.
 
     Reliable unless a publisher is best effort (a reliable reader would not
     match it), transient-local only if every publisher is (else volatile, which
     matches both), keep-last DEPTH. durability: imposed (a topic subscribed
-    before its publishers exist).
+    before its publishers exist). reliability ``'best_effort'``: a volatile
+    topic is subscribed best effort whatever its publishers offer (a
+    transient-local one keeps the above, so that what its publishers kept
+    still comes to a late recorder).
     """
+    if reliability not in RELIABILITIES:
+        raise BagError(f'reliability: {reliability!r}, expected one of '
+                       f'{", ".join(RELIABILITIES)}')
     profiles = [p.qos_profile for p in publishers]
     reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
     if durability is None:
         durability = DurabilityPolicy.VOLATILE
         if profiles and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles):
             durability = DurabilityPolicy.TRANSIENT_LOCAL
+    if reliability == 'best_effort' and durability == DurabilityPolicy.VOLATILE:
+        reliable = False
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
                       reliability=(ReliabilityPolicy.RELIABLE if reliable
                                    else ReliabilityPolicy.BEST_EFFORT),
@@ -249,15 +262,21 @@ class BagRecorder:
 
     topics: the names to record (None: every topic the graph shows); the
     package's own (:data:`KNOWN_TOPICS`) among them are subscribed at once.
+    reliability: ``'reliable'`` or ``'best_effort'`` (:func:`recording_qos`;
+    written into metadata.yaml's ``custom_data`` as ``recording_reliability``).
     Call :meth:`discover` now and then to pick up the others, and
     :meth:`close` at the end (after the publishers are gone and the last
     messages taken, for a complete bag).
     """
 
-    def __init__(self, node, path, topics=None, custom_data=None):
+    def __init__(self, node, path, topics=None, custom_data=None,
+                 reliability=RELIABILITIES[0]):
         """Open the bag at path and subscribe the known topics at once."""
+        recording_qos((), reliability=reliability)     # BagError before any folder is made
         self.node = node
-        self.writer = BagWriter(path, custom_data)
+        self.reliability = reliability
+        data = dict(custom_data or {}, recording_reliability=reliability)
+        self.writer = BagWriter(path, data)
         # The subscriptions are on a node of their own that no executor spins:
         # take_pending() takes their messages in one go, several per call, at
         # a fraction of the cost of one executor callback per message.
@@ -274,7 +293,8 @@ class BagRecorder:
         self.sequences = SequenceCheck()
         for topic, (type_name, durability) in KNOWN_TOPICS.items():
             if self._wanted(topic):
-                self._subscribe(topic, type_name, recording_qos((), durability))
+                self._subscribe(topic, type_name,
+                                recording_qos((), durability, reliability))
 
     def _wanted(self, topic):
         return self.topics is None or topic in self.topics
@@ -294,7 +314,7 @@ class BagRecorder:
                 if not publishers:
                     continue              # only subscribers so far
                 try:
-                    qos = recording_qos(publishers)
+                    qos = recording_qos(publishers, reliability=self.reliability)
                     self._subscribe(topic, type_name, qos)
                     added += 1
                     self.node.get_logger().info(
@@ -401,7 +421,9 @@ class RecorderNode(Node):
     here), ``topics`` (names to record; empty: all), ``discovery_period``
     (s between two scans of the graph), ``niceness`` (how much the process
     lowers its CPU priority at start, so that the control loop goes first:
-    mobman_ros.priority; 0 keeps it). The bag is closed when the node is
+    mobman_ros.priority; 0 keeps it), ``reliability`` (``reliable``, the
+    default, or ``best_effort`` for the volatile topics: :func:`recording_qos`).
+    The bag is closed when the node is
     destroyed (SIGINT or SIGTERM).
     """
 
@@ -412,13 +434,18 @@ class RecorderNode(Node):
         topics = list(self.declare_parameter('topics', ['']).value)
         period = self.declare_parameter('discovery_period', 0.5).value
         niceness = self.declare_parameter('niceness', RECORDER_NICENESS).value
+        reliability = self.declare_parameter('reliability', RELIABILITIES[0]).value
         topics = [t for t in topics if t] or None
         if period <= 0.0:
             raise ValueError(f'discovery_period: {period} s, expected > 0')
         if not isinstance(niceness, int) or not 0 <= niceness <= NICEST:
             raise ValueError(f'niceness: {niceness!r}, expected an integer from 0 to {NICEST}')
+        if reliability not in RELIABILITIES:
+            raise ValueError(f'reliability: {reliability!r}, expected one of '
+                             f'{", ".join(RELIABILITIES)}')
         try:
-            self.recorder = BagRecorder(self, os.path.abspath(out), topics)
+            self.recorder = BagRecorder(self, os.path.abspath(out), topics,
+                                        reliability=reliability)
         except BagError as exc:
             raise ValueError(f'out: {exc}') from None
         from rclpy.clock import Clock
@@ -432,7 +459,7 @@ class RecorderNode(Node):
             if now is None:
                 self.get_logger().warning(f'niceness: the system refused to lower the '
                                           f"priority by {niceness}; recording at the loop's")
-        self.get_logger().info(f'recording to {out} (MCAP)')
+        self.get_logger().info(f'recording to {out} (MCAP, {reliability})')
 
     def destroy_node(self):
         """Close the bag (its metadata.yaml is written now), then destroy the node."""

@@ -33,6 +33,8 @@ import time
 from mobman_experiment.demo import prepare_bag_folder
 from mobman_experiment.demo import run_over_ros
 from mobman_experiment.inputs import InputError
+from mobman_ros.bag_recorder import BagError
+from mobman_ros.bag_recorder import recording_qos
 from mobman_ros.bag_recorder import SequenceCheck
 from mobman_ros.graph import CLOCK_PERIOD
 from mobman_sim.share import package_file
@@ -306,6 +308,59 @@ def test_the_recorder_node_lowers_its_priority_by_niceness(tmp_path):
         proc.send_signal(signal.SIGINT)
         output, _ = proc.communicate(timeout=60.0)
     assert proc.returncode == 0, output
+
+
+def test_best_effort_takes_the_streams_best_effort_and_keeps_the_latched_reliable():
+    """Best effort: the volatile topics taken best effort, the transient-local ones as offered."""
+    from rclpy.qos import DurabilityPolicy
+    from rclpy.qos import ReliabilityPolicy
+    volatile, latched = DurabilityPolicy.VOLATILE, DurabilityPolicy.TRANSIENT_LOCAL
+    assert recording_qos((), volatile).reliability == ReliabilityPolicy.RELIABLE
+    stream = recording_qos((), volatile, 'best_effort')
+    assert stream.reliability == ReliabilityPolicy.BEST_EFFORT
+    assert stream.durability == volatile
+    kept = recording_qos((), latched, 'best_effort')
+    assert (kept.reliability, kept.durability) == (ReliabilityPolicy.RELIABLE, latched)
+    with pytest.raises(BagError, match="reliability: 'lossy'"):
+        recording_qos((), volatile, 'lossy')
+
+
+def test_a_best_effort_bag_counts_what_it_lost_and_says_how_it_recorded(tmp_path):
+    """
+    A best-effort bag: every loop topic checked by its sequence numbers, what got in whole.
+
+    Whether a best-effort recorder misses a message depends on the machine's
+    load: the test asserts what holds either way. Every stamp the bag holds
+    is one of the loop's, none twice; between a loop topic's first and last
+    message in the bag (one a step, its writer numbering them 1, 2, 3, ...),
+    the messages there plus those the check counts as lost are exactly the
+    steps spanned; metadata.yaml names the reliability and the losses.
+    """
+    folder = str(tmp_path / 'bag')
+    _, info = run_over_ros(SCENARIO, CONTROLLER, STEPS, domain_id=domain_id(13),
+                           timeout=120.0, bag=folder, bag_reliability='best_effort')
+    meta, topics, _ = read_bag(folder)
+    custom = meta['custom_data']
+    assert custom['recording_reliability'] == 'best_effort'
+    lost = {t: n for (t, _), n in info['bag_lost'].items()}
+    for topic in LOOP_TOPICS:
+        assert topic in custom['messages_lost_checked_on'].split()
+        stamps = [stamp_ns(m) for _, m in topics[topic]]
+        assert len(set(stamps)) == len(stamps)
+        assert all(s % DT_NS == 0 and s >= 0 for s in stamps)
+        spanned = (max(stamps) - min(stamps)) // DT_NS + 1
+        assert len(stamps) + lost.get(topic, 0) == spanned, (topic, len(stamps), lost)
+        assert spanned >= STEPS - 1
+    assert (custom['messages_lost'] == 'none') == (not lost)
+
+
+def test_the_recorder_node_refuses_an_unknown_reliability(tmp_path):
+    """reliability:=lossy: one line naming reliability, status 2, no bag."""
+    proc = _recorder(str(tmp_path / 'rec'), domain_id(12), '-p', 'reliability:=lossy')
+    output, _ = proc.communicate(timeout=60.0)
+    assert proc.returncode == 2, output
+    assert 'reliability' in output and 'best_effort' in output and 'Traceback' not in output
+    assert not (tmp_path / 'rec').exists()
 
 
 @pytest.mark.parametrize('value', ['-1', '20', '2.5'])

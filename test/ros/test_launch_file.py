@@ -93,6 +93,9 @@ def test_the_defaults_are_valid_and_each_bad_argument_is_named(tmp_path):
         assert error.startswith(f'{name}: no such file')
     (error,) = module.argument_errors(_values(module, bag=str(tmp_path)))
     assert error.startswith('bag:') and 'exists' in error
+    assert module.argument_errors(_values(module, bag_reliability='best_effort')) == []
+    (error,) = module.argument_errors(_values(module, bag_reliability='lossy'))
+    assert error.startswith("bag_reliability: 'lossy'") and 'best_effort' in error
 
 
 def test_the_description_declares_every_argument_then_checks_them(stand_ins):
@@ -123,7 +126,8 @@ def test_every_node_shuts_the_launch_down_when_it_exits(stand_ins, tmp_path, bag
     sim = nodes[0]
     assert sim.kwargs['parameters'][1] == {'scenario': values['scenario'], 'mode': 'lockstep'}
     if bag:
-        assert nodes[2].kwargs['parameters'] == [{'out': str(tmp_path / 'bag')}]
+        assert nodes[2].kwargs['parameters'] == [{'out': str(tmp_path / 'bag'),
+                                                  'reliability': 'reliable'}]
 
 
 def test_a_bad_argument_stops_the_launch_before_any_node(stand_ins, monkeypatch):

@@ -102,6 +102,16 @@ def test_demo_refuses_a_bag_niceness_out_of_range(niceness, tmp_path, capsys):
     assert not (tmp_path / 'bag').exists()
 
 
+def test_demo_refuses_an_unknown_bag_reliability(tmp_path, capsys):
+    """--bag-reliability takes reliable or best_effort: anything else, exit 2 naming both."""
+    with pytest.raises(SystemExit) as stop:
+        demo.main(['--bag', '--bag-reliability', 'lossy', '--out', str(tmp_path)])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert '--bag-reliability' in err and 'best_effort' in err and 'Traceback' not in err
+    assert not (tmp_path / 'bag').exists()
+
+
 @pytest.mark.parametrize('args', [['--recording', '0'], ['--recording', '2', '--duration', '0']])
 def test_bench_refuses_a_recording_run_of_nothing(args, capsys):
     """mobman-bench --recording: at least one round of a positive duration."""
