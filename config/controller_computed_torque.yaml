@@ -14,8 +14,8 @@ controller:
     k2: 1.0
     # chained-form gain k3 on s3 in u2
     k3: 1.0
-    # K_a: arm position gains on theta1, theta2 (1/s) of (28)
-    k_a: [1.0, 1.0]
+    # K_a: arm position gains on theta1, theta2 (1/s) of (28); docs/theory.md, change 29
+    k_a: [10.0, 10.0]
     # K_u1: integral gains on the arm velocity error of (30) (not given in the paper)
     k_u1: [1.0, 1.0]
     # pose tracker: gain (1/s) on the forward position error

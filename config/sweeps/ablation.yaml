@@ -66,6 +66,8 @@ cases:
     set: [start_detour=false]
   - name: start_stroke_tolerance 1 (before 28)
     set: [start_stroke_tolerance=1.0]
+  - name: K_a = I (before 29)
+    set: ['k_a=[1.0, 1.0]']
   - name: start_yaw_accel 2
     set: [start_yaw_accel=2.0]
   - name: start_accel 0.5

@@ -18,6 +18,14 @@ groups:
       set: ['k_sigma=[80.0, 80.0, 0.3, 0.3, 0.3]']
     - name: '3'
       set: ['k_sigma=[80.0, 80.0, 3.0, 3.0, 3.0]']
+  arm position loop (K_a on theta1, theta2):
+    - name: default (10, 10)
+    - name: 1, 1 (before 29)
+      set: ['k_a=[1.0, 1.0]']
+    - name: 3, 3
+      set: ['k_a=[3.0, 3.0]']
+    - name: 30, 30
+      set: ['k_a=[30.0, 30.0]']
   pose tracker (k_x, k_theta):
     - name: default (4, 6)
     - name: 2, 3
