@@ -69,6 +69,7 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
+from .interface import LOOP_HISTORY
 from .interface import stamp_seconds
 from .interface import STATE_FIELDS
 from .interface import state_key_values
@@ -153,10 +154,11 @@ class ControllerNode(Node):
             self._read_imu = self.wire.reader(Imu)
             self.create_subscription(Imu, 'imu', self._on_imu, sensor_qos, raw=raw)
         self.create_subscription(PathMsg, '~/reference', self._on_reference, qos)
-        # A history of 100 for a recorder that falls behind (the simulator reads one).
+        # A history of LOOP_HISTORY for a recorder that falls behind (the simulator
+        # reads one).
         self._cmd_pub = self.create_publisher(
             Float64MultiArray, '~/effort_commands',
-            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+            QoSProfile(depth=LOOP_HISTORY, reliability=ReliabilityPolicy.RELIABLE))
         self._state_pub = self.create_publisher(Float64MultiArray, '~/state', 1000)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
 

@@ -52,6 +52,10 @@ STATE_BATCH_MAX = 1000
 #: Largest ground_truth_batch (steps of ~/ground_truth per message).
 TRUTH_BATCH_MAX = 1000
 
+#: History (messages) the loop's reliable publishers keep, one a step each: what a
+#: reliable reader that falls behind (a bag recorder on a busy machine) can still get.
+LOOP_HISTORY = 1000
+
 
 def batch_layout(fields, rows, row_label):
     """

@@ -101,6 +101,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
+from .interface import LOOP_HISTORY
 from .interface import split_stamp
 from .interface import TRUTH_FIELDS
 from .interface import truth_layout
@@ -177,10 +178,10 @@ class SimNode(Node):
 
         # One wire format for every message (serialised CDR or message objects).
         self.wire = Wire(values['wire_format'])
-        # Reliable with a history of 100: the controller reads best effort with a queue
-        # of one (the loop is unchanged), and a reliable reader starved for a moment (a
-        # bag recorder on a busy machine) can still take every step.
-        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        # Reliable with a history of LOOP_HISTORY: the controller reads best effort with
+        # a queue of one (the loop is unchanged), and a reliable reader starved for a
+        # moment (a bag recorder on a busy machine) can still take every step.
+        qos = QoSProfile(depth=LOOP_HISTORY, reliability=ReliabilityPolicy.RELIABLE)
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', qos)
         self._js_pub = self.create_publisher(JointState, '~/joint_states', qos)
         self._odom_pub = self.create_publisher(Odometry, '~/odom', qos)
