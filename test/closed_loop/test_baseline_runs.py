@@ -19,9 +19,10 @@ The robot starts on its task (on the circle at its speed, the tip on the
 surface), so the runs are short. The computed-torque law, given the true
 plant, holds every target; the PD law (the default law without its
 adaptation) does not: starting on the task, with its surface estimate frozen
-at the initial 0.005, its force error exceeds 1 N RMS and contact is lost
-for a while (its position error, 1.8 cm with the pose tracker, is within the
-target; with the chained loop of (28) it drifts by tens of centimetres), as
+at the initial 0.005, it pushes along the wrong normal and its arm misses
+the 0.01 rad target (0.042 rad RMS; at K_a = I, before theory.md's change
+29, its arm was 0.30 rad off, its force error 2.5 N RMS and the tip left
+the surface). Its position error is within the target, as
 docs/baselines.md reports. Both stay safe. The comparison of the three
 (mobman_experiment.baselines) runs for a fraction of a second.
 """
@@ -73,10 +74,10 @@ def test_computed_torque_holds_every_motion_and_force_target(computed_torque):
 
 
 def test_pd_does_not_hold_the_task_it_starts_on(pd):
-    """Without adaptation the force error exceeds 1 N RMS and the tip leaves the surface."""
+    """Without adaptation the arm misses its target by more than twice and alpha_hat stays put."""
     m = pd.metrics
     _safe(pd)
-    assert m['rms_force_error_true_n'] > 1.0 and m['contact_lost_true_s'] > 0.0
+    assert m['rms_arm_error_rad'] > 0.02 and m['rms_position_error_m'] <= 0.02
     assert m['final_alpha_hat'] == 0.005             # frozen at surface_initial
     assert np.all(pd.law.c_hat == 0.0)
 
