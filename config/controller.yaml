@@ -232,6 +232,8 @@ controller:
     plant.front_support_x: 1.0
     # the rear outriggers behind the axle (m, negative), free-rolling supports; 0 = none (wheel check)
     plant.rear_support_x: -0.5
+    # the rear outriggers' gap to the ground at rest (m): where lambda_d lifts the base's front, the stroke check predicts it resting back on them; 0 = level
+    plant.rear_support_clearance: 0.01
     # sin of the steepest inclination of the surface under the tip (the surface's push on the frictionless tip is lambda_d times it), for the wheel check; 0 leaves the push out
     plant.incline: 0.2019093511740032
     # the lowest wheel-ground friction coefficient expected, for the traction check and the start's grip (start_grip)

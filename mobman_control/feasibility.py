@@ -20,6 +20,9 @@ robot, whatever the controller. Each check returns a reason when it does not:
 
 * ``stroke``: along the path, with the arm at its desired theta1, theta2,
   the tip meets the surface with theta3 inside [margin, stroke - margin];
+  where lambda_d's push on the tip lifts the base's front off its casters,
+  the base rests back on its rear outriggers, pitched nose up
+  (:func:`rest_pitch`), and the stroke is predicted so;
 * ``force``: lambda_d, plus the weight the stroke carries, within the
   prismatic joint's effort limit;
 * ``traction``: the path's largest horizontal acceleration times the
@@ -70,6 +73,7 @@ class Plant:
     com_x: float = 0.0       # centre of mass ahead of the axle, the arm at its task pose (m)
     front_support_x: float = 0.0    # front casters ahead of the axle (m; 0: none)
     rear_support_x: float = 0.0     # rear outriggers behind the axle (m, < 0; 0: none)
+    rear_support_clearance: float = 0.0   # the outriggers' gap to the ground at rest (m)
     incline: float = 0.0     # sin of the surface's steepest inclination under the tip,
     #                          where the check has no height function (0: no push)
 
@@ -81,13 +85,43 @@ def _times(path, samples):
     return [end * i / (samples - 1) for i in range(samples)]
 
 
-def stroke_needed(path, geometry, theta1, theta2, height, samples=400):
+def rest_pitch(plant, force, tip_ahead):
+    """
+    Return the base's nose-up pitch (rad) while the tip pushes on the surface with force.
+
+    Quasi-static, about the axle: the weight's moment m g com_x holds the
+    front on its casters; the surface's push on the tip, force at tip_ahead
+    (m ahead of the axle), lifts it. Once the push wins, the base tips back
+    until its rear outriggers touch: atan(clearance / distance behind the
+    axle). 0 while the casters keep their load, or without outriggers.
+    """
+    lifts = force * tip_ahead > plant.mass * GRAVITY * plant.com_x
+    if not lifts or plant.rear_support_x >= 0.0 or plant.rear_support_clearance <= 0.0:
+        return 0.0
+    return math.atan2(plant.rear_support_clearance, -plant.rear_support_x)
+
+
+def pitched(tip, x, y, th, pitch, axle_height):
+    """Return the tip of a base at (x, y, th) pitched nose up by pitch about its axle."""
+    if pitch == 0.0:
+        return tip
+    fx, fy = -math.sin(th), math.cos(th)                 # the base's forward axis
+    dx, dy, dz = tip[0] - x, tip[1] - y, tip[2] - axle_height
+    ahead = dx * fx + dy * fy
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    ahead2, dz2 = ahead * cp - dz * sp, dz * cp + ahead * sp
+    return (x + dx + (ahead2 - ahead) * fx, y + dy + (ahead2 - ahead) * fy,
+            axle_height + dz2)
+
+
+def stroke_needed(path, geometry, theta1, theta2, height, samples=400, pitch=0.0):
     """
     Return (min, max) of the theta3 that puts the tip on the surface along the path.
 
     The tip's height falls by 1 per unit of theta3 times sin(theta2), its
     horizontal place moves by cos(theta2): a few fixed-point steps solve
-    z_tip(theta3) = height(x_tip, y_tip) at each sample.
+    z_tip(theta3) = height(x_tip, y_tip) at each sample. pitch: the base's
+    nose-up pitch about its axle (:func:`rest_pitch`; 0: level).
     """
     s2 = math.sin(theta2)
     if abs(s2) < 1e-3:
@@ -97,10 +131,17 @@ def stroke_needed(path, geometry, theta1, theta2, height, samples=400):
         x, y, th = path.pose(t)
         th3 = 0.0
         for _ in range(6):
-            tip = tip_position((x, y, th, theta1, theta2, th3), geometry)
+            tip = pitched(tip_position((x, y, th, theta1, theta2, th3), geometry),
+                          x, y, th, pitch, geometry.r)
             th3 += (tip[2] - float(height(tip[0], tip[1]))) / s2
         lo, hi = min(lo, th3), max(hi, th3)
     return lo, hi
+
+
+def task_pitch(plant, geometry, theta1, theta2, force):
+    """Return rest_pitch of the task: lambda_d at the tip of the arm at mid-stroke."""
+    tip = tip_position((0.0, 0.0, 0.0, theta1, theta2, 0.5 * plant.stroke), geometry)
+    return rest_pitch(plant, force, tip[1])              # heading 0: +y ahead
 
 
 def task_stroke(lo, hi, stroke):
@@ -173,11 +214,14 @@ def reasons(path, geometry, theta1, theta2, force, height, plant, samples=400):
     leaves the stroke check out.
     """
     out = []
+    pitch = task_pitch(plant, geometry, theta1, theta2, force)
     lo, hi = (plant.margin, plant.margin) if height is None else stroke_needed(
-        path, geometry, theta1, theta2, height, samples)
+        path, geometry, theta1, theta2, height, samples, pitch)
     if lo < plant.margin or hi > plant.stroke - plant.margin:
+        rests = (f', the base resting back on its outriggers ({pitch:.3f} rad: '
+                 "lambda_d's push lifts its front)" if pitch else '')
         out.append(f'stroke: the tip meets the surface with theta3 from {lo:.3f} to '
-                   f'{hi:.3f} m along the path; the arm has [0, {plant.stroke:g}] m '
+                   f'{hi:.3f} m along the path{rests}; the arm has [0, {plant.stroke:g}] m '
                    f'(less {plant.margin:g} m at each end)')
     pushed = force + plant.stroke_mass * GRAVITY
     if pushed > plant.joint3_limit:

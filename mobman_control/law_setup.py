@@ -130,6 +130,7 @@ def plant_values(robot):
             'plant.com_x': float(ahead / mass),
             'plant.front_support_x': float(r.front_caster_x),
             'plant.rear_support_x': float(r.rear_caster_x),
+            'plant.rear_support_clearance': float(r.rear_caster_clearance),
             'plant.friction': float(r.wheel_friction * r.ground_friction),
             'plant.stroke_mass': float(r.link3_mass + r.tool_mass)}
 
@@ -144,6 +145,7 @@ def plant_of_values(values, joint3_limit):
                  com_x=values.get('plant.com_x', 0.0),
                  front_support_x=values.get('plant.front_support_x', 0.0),
                  rear_support_x=values.get('plant.rear_support_x', 0.0),
+                 rear_support_clearance=values.get('plant.rear_support_clearance', 0.0),
                  incline=values.get('plant.incline', 0.0))
 
 

@@ -411,6 +411,10 @@ TASK_SCHEMA = (
     _node('controller', 'plant.rear_support_x', 'double', -0.5,
           'the rear outriggers behind the axle (m, negative), free-rolling supports; 0 = none '
           '(wheel check)', -100.0, 0.0),
+    _node('controller', 'plant.rear_support_clearance', 'double', 0.01,
+          "the rear outriggers' gap to the ground at rest (m): where lambda_d lifts the "
+          "base's front, the stroke check predicts it resting back on them; 0 = level",
+          0.0, 1.0),
     _node('controller', 'plant.incline', 'double', 0.2019093511740032,
           "sin of the steepest inclination of the surface under the tip (the surface's "
           'push on the frictionless tip is lambda_d times it), for the wheel check; 0 leaves '

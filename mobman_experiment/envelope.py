@@ -57,7 +57,6 @@ import sys
 import tempfile
 
 from mobman_control.feasibility import Plant
-from mobman_control.feasibility import stroke_needed
 from mobman_control.kinematics import tip_position
 from mobman_control.law_setup import law_setup
 from mobman_control.params import ConfigError
@@ -86,6 +85,7 @@ from .plots import make_figures
 from .runner import run
 from .sweep import SAFE_TILT_RAD
 from .task_check import scenario_reasons
+from .task_check import stroke_of
 
 TOP_KEYS = frozenset({'duration', 'touch_at_start', 'initial_stroke_band', 'dimensions'})
 DIMENSION_KEYS = frozenset({'range', 'choices', 'nominal', 'maps_to', 'mode', 'of',
@@ -508,12 +508,16 @@ def touching_surface(scenario):
 
 
 def _steady_stroke(scenario):
-    """Return (min, max) of the path's theta3 on the surface that touches the tip at t = 0."""
+    """
+    Return (min, max) of the path's theta3 on the surface that touches the tip at t = 0.
+
+    As the feasibility check predicts it (task_check.stroke_of: the base
+    pitched back where lambda_d lifts its front), so that a fitted case is
+    one the check accepts.
+    """
     c, lo, hi = touching_surface(scenario)
     surface = dataclasses.replace(scenario.surface, c=c, fit_rho_min=lo, fit_rho_max=hi)
-    geometry, reference, _ = law_setup(scenario)
-    return stroke_needed(reference.path, geometry, reference.theta1, reference.theta2,
-                         Surface(surface).height)
+    return stroke_of(scenario, Surface(surface).height)
 
 
 def fit_initial_stroke(scenario, band):

@@ -23,6 +23,7 @@ the check's Plant and height; the envelope counts a refused case as
 from mobman_control.feasibility import reasons
 from mobman_control.feasibility import steepest_incline
 from mobman_control.feasibility import stroke_needed
+from mobman_control.feasibility import task_pitch
 from mobman_control.feasibility import task_stroke
 from mobman_control.law_setup import controller_values
 from mobman_control.law_setup import law_setup
@@ -37,11 +38,26 @@ def plant_of(scenario):
     return plant_of_values(values, scenario.effort_limits.joint3)
 
 
+def stroke_of(scenario, height):
+    """
+    Return (min, max) of theta3 along the scenario's path on the surface height(x, y).
+
+    As the feasibility check predicts it: the arm at its desired angles, the
+    base pitched back onto its outriggers where lambda_d lifts its front
+    (feasibility.task_pitch).
+    """
+    geometry, reference, _ = law_setup(scenario)
+    pitch = task_pitch(plant_of(scenario), geometry, reference.theta1, reference.theta2,
+                       reference.force)
+    return stroke_needed(reference.path, geometry, reference.theta1, reference.theta2, height,
+                         pitch=pitch)
+
+
 def incline_of(scenario):
     """Return plant.incline of a scenario: the steepest sin(phi) of its surface under the tip."""
     geometry, reference, _ = law_setup(scenario)
     height = Surface(scenario.surface).height
-    lo, hi = stroke_needed(reference.path, geometry, reference.theta1, reference.theta2, height)
+    lo, hi = stroke_of(scenario, height)
     theta3 = task_stroke(lo, hi, scenario.robot.stroke)
     return steepest_incline(reference.path, geometry, reference.theta1, reference.theta2,
                             theta3, height)

@@ -18,8 +18,10 @@ import math
 
 from mobman_control.feasibility import GRIP_SHARE
 from mobman_control.feasibility import inner_wheel
+from mobman_control.feasibility import pitched
 from mobman_control.feasibility import Plant
 from mobman_control.feasibility import reasons
+from mobman_control.feasibility import rest_pitch
 from mobman_control.feasibility import steepest_incline
 from mobman_control.feasibility import stroke_needed
 from mobman_control.kinematics import Geometry
@@ -174,3 +176,36 @@ def test_a_horizontal_stroke_takes_the_wheel_check_at_mid_stroke():
     slippery = Plant(**{**BASE.__dict__, 'friction': 0.1})
     why = reasons(Circle(0, 0, 2.0, 1.0), G, HALF_PI, 0.0, 10.0, level(Z0 - 0.15), slippery)
     assert [w.split(':')[0] for w in why] == ['stroke', 'traction', 'wheel']
+
+
+def test_the_base_rests_back_on_its_outriggers_only_where_lambda_d_lifts_its_front():
+    """Against m g com_x = 6.87 N m, lambda_d 0.5 m ahead: 13 N holds the front, 14 N lifts it."""
+    plant = Plant(**{**BASE.__dict__, 'rear_support_clearance': 0.01})
+    assert rest_pitch(plant, 13.0, 0.5) == 0.0
+    assert rest_pitch(plant, 14.0, 0.5) == pytest.approx(math.atan2(0.01, 0.5))
+    assert rest_pitch(Plant(**{**plant.__dict__, 'rear_support_x': 0.0}), 14.0, 0.5) == 0.0
+    assert rest_pitch(BASE, 14.0, 0.5) == 0.0          # no clearance given: level
+
+
+def test_a_base_pitched_nose_up_lifts_a_tip_ahead_of_its_axle():
+    """About the axle at 0.5 m: a tip 0.5 m ahead and 0.5 m above it rises by about 0.5 phi."""
+    phi = 0.02
+    x, y, z = pitched((0.0, 0.5, 1.0), 0.0, 0.0, 0.0, phi, 0.5)   # heading 0: +y ahead
+    assert x == 0.0
+    assert y == pytest.approx(0.5 * math.cos(phi) - 0.5 * math.sin(phi))
+    assert z == pytest.approx(0.5 + 0.5 * math.cos(phi) + 0.5 * math.sin(phi))
+    assert pitched((0.0, 0.5, 1.0), 0.0, 0.0, 0.0, 0.0, 0.5) == (0.0, 0.5, 1.0)
+
+
+def test_the_stroke_check_predicts_the_stroke_of_a_base_on_its_outriggers():
+    """A level surface 0.285 m below the tip: level it fits (0.015 m left); pitched it does not."""
+    plant = Plant(**{**BASE.__dict__, 'rear_support_clearance': 0.01})
+    depth = 0.285
+    assert reasons(Circle(0, 0, 2.0, 0.2), G, HALF_PI, HALF_PI, 13.0, level(Z0 - depth),
+                   plant) == []
+    (why,) = reasons(Circle(0, 0, 2.0, 0.2), G, HALF_PI, HALF_PI, 14.0, level(Z0 - depth),
+                     plant)
+    assert why.startswith('stroke: ') and 'resting back on its outriggers (0.020 rad' in why
+    lo, hi = stroke_needed(Circle(0, 0, 2.0, 0.2), G, HALF_PI, HALF_PI, level(Z0 - depth),
+                           pitch=math.atan2(0.01, 0.5))
+    assert lo == pytest.approx(hi) and hi - depth == pytest.approx(0.0104, abs=5e-4)
