@@ -270,7 +270,7 @@ class Interrupted(Exception):
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
                  progress=False, log_dir=None, sim_params=None, dt=None, recorder=None,
                  bag=None, exits=None, stop_requested=None, bag_niceness=0,
-                 bag_reliability='reliable'):
+                 bag_reliability=RELIABILITIES[0]):
     """
     Run ``steps`` lockstep control steps over DDS; return (TopicRecorder, info dict).
 
@@ -503,8 +503,8 @@ def build_parser():
                    'the control loop goes first; 0 keeps it')
     p.add_argument('--bag-reliability', choices=RELIABILITIES, default=RELIABILITIES[0],
                    help="with --bag, how the recorder takes the loop's topics: reliable "
-                   '(default; nothing lost) or best_effort (the loop does not wait on the '
-                   "recorder's acknowledgements; what it misses is counted; docs/outputs.md)")
+                   '(default; nothing lost) or best_effort (the loop re-sends the recorder '
+                   'nothing; what it misses is counted; docs/outputs.md)')
     return p
 
 

@@ -29,9 +29,9 @@ subscription is reliable (best effort only where a publisher offers no more)
 with a deep queue, and transient-local where every publisher is, so a late
 recorder still gets what those kept. ``reliability='best_effort'`` makes
 the volatile topics' subscriptions best effort (the latched ones stay as
-their publishers offer): the loop's publishers then do not wait on the
-recorder's acknowledgements, and what the recorder misses is lost, counted
-as below. Every message taken carries its
+their publishers offer): the loop's publishers then handle no
+acknowledgements from the recorder and re-send it nothing, and what the
+recorder misses is lost, counted as below. Every message taken carries its
 writer's sequence number: on a topic with one writer, a number skipped is a
 message lost, counted in :meth:`BagRecorder.lost` and written into
 metadata.yaml (``custom_data``, ``messages_lost``). The package's own topics
