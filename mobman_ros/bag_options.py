@@ -17,10 +17,11 @@
 What a bag recording can be asked, without rclpy (mobman-demo checks its flags with it).
 
 ``reliable``: the recorder takes every topic as its publishers offer it and
-is sent again what it missed while their history holds it; ``best_effort``: the volatile topics are taken best effort,
-so the loop's publishers keep no account of the recorder and re-send it
-nothing, and what it misses is counted (mobman_ros.bag_recorder;
-docs/outputs.md says what each costs).
+is sent again what it missed while their history holds it;
+``best_effort``: the volatile topics are taken best effort, so the loop's
+publishers keep no account of the recorder and re-send it nothing, and what
+it misses is counted (mobman_ros.bag_recorder; docs/outputs.md says what
+each costs).
 """
 
 #: How the recorder may subscribe: the first is the default.
