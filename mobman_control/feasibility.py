@@ -85,6 +85,11 @@ def _times(path, samples):
     return [end * i / (samples - 1) for i in range(samples)]
 
 
+def pitch_moment(plant, force, tip_ahead):
+    """Return the moment (N m) about the axle, + nose down: the weight's less the tip's push."""
+    return plant.mass * GRAVITY * plant.com_x - force * tip_ahead
+
+
 def rest_pitch(plant, force, tip_ahead):
     """
     Return the base's nose-up pitch (rad) while the tip pushes on the surface with force.
@@ -95,7 +100,7 @@ def rest_pitch(plant, force, tip_ahead):
     until its rear outriggers touch: atan(clearance / distance behind the
     axle). 0 while the casters keep their load, or without outriggers.
     """
-    lifts = force * tip_ahead > plant.mass * GRAVITY * plant.com_x
+    lifts = pitch_moment(plant, force, tip_ahead) < 0.0
     if not lifts or plant.rear_support_x >= 0.0 or plant.rear_support_clearance <= 0.0:
         return 0.0
     return math.atan2(plant.rear_support_clearance, -plant.rear_support_x)
@@ -192,7 +197,7 @@ def inner_wheel(plant, half_axle, tip, accel, push, force):
     x_t, z_t = tip
     m, mu, g, track = plant.mass, plant.friction, GRAVITY, 2.0 * half_axle
     total = m * g - force                                   # on the ground
-    pitch = m * g * plant.com_x - force * x_t               # about the axle, + nose down
+    pitch = pitch_moment(plant, force, x_t)                 # about the axle, + nose down
     x_s = plant.front_support_x if pitch >= 0.0 else plant.rear_support_x
     support = pitch / x_s if x_s != 0.0 else 0.0            # the casters' or outriggers' load
     wheels = total - support                                # N, on both wheels
