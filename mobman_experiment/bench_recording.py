@@ -150,7 +150,7 @@ def report(result, goal=0.95):
                      f'{k["cpu_s_median"]:8.2f} {k["bag_lost"]:5d} {loop} {cpu_ratio} '
                      f'{cpu_span:>13}')
     for kind in ('bag', 'bag_best_effort'):
-        flag = names[kind].split(' (')[0]
+        flag = ' '.join(FLAGS[kind])
         met = s[kind]['ratio_median'] >= goal
         lines.append(f"  goal: {flag} keeps >= {goal:g} of the rate (median of the rounds' "
                      f'ratios): {"met" if met else "NOT met"}')
