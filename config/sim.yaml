@@ -34,6 +34,10 @@ sim:
     held_command_window: 1.0
     # publish ~/markers (visualization_msgs/MarkerArray) this often (Hz of sim time); 0 never
     marker_rate: 20.0
+    # record every topic of the graph into this new folder (a rosbag2 MCAP bag) from the simulator's own process, which the loop's messages reach without another process's wake-ups; '' none
+    bag: ''
+    # how the bag takes the volatile topics: reliable (nothing lost) or best_effort (what it misses is counted)
+    bag_reliability: 'reliable'
     # how messages are written and read: cdr (serialised bytes with the package's codec), messages (rclpy message objects) or auto (cdr if its start-up self-check passes)
     wire_format: 'auto'
     # after this long (wall s) without its peer the node says which topics it waits on and what remapping is probably missing (then once a minute); 0 never

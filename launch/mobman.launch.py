@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Start the simulator and the controller of mobman (ROS 2 Jazzy), and a recorder on request.
+Start the simulator and the controller of mobman (ROS 2 Jazzy), recording on request.
 
 ros2 launch mobman mobman.launch.py [mode:=realtime] [scenario:=FILE]
     [controller_params:=FILE] [sim_params:=FILE] [bag:=DIR]
@@ -28,8 +28,10 @@ must describe the same robot: the shipped files both describe the paper's.
 The arguments are checked before anything starts: mode is lockstep or
 realtime, the three files exist, bag (when given) is a folder that does not
 exist yet; a bad one stops the launch with a message naming it. bag:=DIR
-also starts the recorder (a rosbag2 MCAP bag of every topic in DIR);
-bag_reliability is the recorder's reliability parameter. A
+makes the simulator record every topic of the graph into a rosbag2 MCAP
+bag in DIR from its own process (its bag parameter, as mobman-demo --bag
+does; ros2 run mobman recorder records a graph from a process apart);
+bag_reliability is its bag_reliability. A
 controller_params file that turns force_tilt on starts the simulator with
 publish_imu. When any of the nodes exits, the whole launch shuts down.
 """
@@ -46,7 +48,7 @@ ARGUMENTS = {
     'sim_params': (('config', 'sim.yaml'),
                    'simulator parameters (ros__parameters YAML keyed by sim)'),
     'bag': ('', 'record every topic into this new folder (a rosbag2 MCAP bag); empty: off'),
-    'bag_reliability': ('reliable', "how the recorder takes the loop's topics: reliable "
+    'bag_reliability': ('reliable', "how the bag takes the loop's topics: reliable "
                         '(nothing lost) or best_effort (losses counted)'),
 }
 MODES = ('lockstep', 'realtime')
@@ -114,6 +116,9 @@ def launch_setup(context, *args, **kwargs):
             parameters=[values['sim_params'],
                         {'scenario': values['scenario'], 'mode': values['mode']},
                         {'publish_imu': True} if controller_tilts(values['controller_params'])
+                        else {},
+                        {'bag': os.path.abspath(values['bag']),
+                         'bag_reliability': values['bag_reliability']} if values['bag']
                         else {}]),
         Node(
             package='mobman', executable='controller', name='controller', output='screen',
@@ -126,12 +131,7 @@ def launch_setup(context, *args, **kwargs):
                 ('~/effort_commands', '/sim/effort_commands'),
             ]),
     ]
-    if values['bag']:
-        nodes.append(Node(
-            package='mobman', executable='recorder', name='recorder', output='screen',
-            parameters=[{'out': os.path.abspath(values['bag']),
-                         'reliability': values['bag_reliability']}]))
-    names = ['sim', 'controller', 'recorder'][:len(nodes)]
+    names = ['sim', 'controller']
     handlers = [
         RegisterEventHandler(OnProcessExit(
             target_action=node,

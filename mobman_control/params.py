@@ -445,6 +445,9 @@ def _runtime_entries(scope):
     )
 
 
+#: How a bag may subscribe (mobman_ros.bag_recorder.recording_qos): the first is the default.
+BAG_RELIABILITIES = ('reliable', 'best_effort')
+
 NODE_SCHEMA = (
     _node('controller', 'joints', 'string[5]', JOINTS,
           'joint names in effort order [wheel_left, wheel_right, arm_1, arm_2, arm_3]: '
@@ -520,6 +523,13 @@ NODE_SCHEMA = (
     _node('sim', 'marker_rate', 'double', 20.0,
           'publish ~/markers (visualization_msgs/MarkerArray) this often (Hz of sim time); '
           '0 never', 0.0, 100.0),
+    _node('sim', 'bag', 'string', '',
+          'record every topic of the graph into this new folder (a rosbag2 MCAP bag) from '
+          "the simulator's own process, which the loop's messages reach without another "
+          "process's wake-ups; '' none"),
+    _node('sim', 'bag_reliability', 'string', BAG_RELIABILITIES[0],
+          'how the bag takes the volatile topics: reliable (nothing lost) or best_effort '
+          '(what it misses is counted)', choices=BAG_RELIABILITIES),
     *_runtime_entries('sim'),
 )
 

@@ -17,9 +17,10 @@ What recording a bag costs the lockstep loop (``mobman-bench --recording N``).
 
 Runs ``mobman-demo`` (the paper scenario over ROS 2, the simulator and the
 controller in their own processes) without a bag, with ``--bag`` as it is
-(the recording process at a lower CPU priority), with ``--bag
---bag-niceness 0`` (at the loop's priority) and with ``--bag
---bag-reliability best_effort``, in N rounds whose order rotates,
+(recorded in the simulator's process), with ``--bag --bag-reliability
+best_effort`` (the same, best effort) and with ``--bag --bag-in observer``
+(recorded in mobman-demo's own process, a recorder apart from the loop at
+a lower CPU priority), in N rounds whose order rotates,
 and reads each run's own pace
 (``lockstep_rate_hz`` in its metrics.json: steps of the controller's
 ``~/state`` per wall second), the CPU its processes took, and the CPU per
@@ -40,9 +41,10 @@ import subprocess
 import sys
 import tempfile
 
-KINDS = ('without', 'bag', 'bag_same_priority', 'bag_best_effort')
-FLAGS = {'without': [], 'bag': ['--bag'], 'bag_same_priority': ['--bag', '--bag-niceness', '0'],
-         'bag_best_effort': ['--bag', '--bag-reliability', 'best_effort']}
+KINDS = ('without', 'bag', 'bag_best_effort', 'bag_observer')
+FLAGS = {'without': [], 'bag': ['--bag'],
+         'bag_best_effort': ['--bag', '--bag-reliability', 'best_effort'],
+         'bag_observer': ['--bag', '--bag-in', 'observer']}
 
 
 def _children_cpu():
@@ -137,9 +139,9 @@ def report(result, goal=0.95):
              f'load average {s["load_median"]:.2f} (median)',
              f'  {"run":<36} {"rate (Hz)":>9} {"ratio":>6} {"range":>13} {"CPU (s)":>8} '
              f'{"lost":>5} {"loop us/step":>12} {"ratio":>6} {"range":>13}']
-    names = {'without': 'without a bag', 'bag': '--bag (recorder niced)',
-             'bag_same_priority': '--bag --bag-niceness 0',
-             'bag_best_effort': '--bag --bag-reliability best_effort'}
+    names = {'without': 'without a bag', 'bag': '--bag (in the simulator)',
+             'bag_best_effort': '--bag --bag-reliability best_effort',
+             'bag_observer': '--bag --bag-in observer (niced)'}
     for kind in KINDS:
         k = s[kind]
         ratio, span = _ratio_columns(k, 'ratio', kind)

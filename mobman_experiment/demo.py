@@ -40,6 +40,7 @@ import time
 
 from mobman_control.law_setup import law_setup
 from mobman_control.params import load_config
+from mobman_ros.bag_options import BAG_PLACES
 from mobman_ros.bag_options import RELIABILITIES
 from mobman_ros.cpu_time import cpu_seconds
 from mobman_ros.priority import RECORDER_NICENESS
@@ -270,7 +271,7 @@ class Interrupted(Exception):
 def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=None,
                  progress=False, log_dir=None, sim_params=None, dt=None, recorder=None,
                  bag=None, exits=None, stop_requested=None, bag_niceness=0,
-                 bag_reliability=RELIABILITIES[0]):
+                 bag_reliability=RELIABILITIES[0], bag_in=BAG_PLACES[0]):
     """
     Run ``steps`` lockstep control steps over DDS; return (TopicRecorder, info dict).
 
@@ -278,8 +279,13 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
     bag, :class:`mobman_ros.bag_recorder.BagRecorder`); the info's
     ``bag_counts`` then holds the messages written per (topic, type), and
     ``bag_lost`` those that never reached the recorder (BagRecorder.lost).
+    bag_in: where it is recorded: ``simulator`` (the simulator node's ``bag``
+    parameter: in its process, which the loop's messages reach at no extra
+    wake-up; the counts are read back from the bag's metadata.yaml) or
+    ``observer`` (in this process, a recorder apart from the loop, as ``ros2
+    run mobman recorder`` records a graph).
     exits: a dict that gets the nodes' exit statuses once they are stopped.
-    bag_niceness: with a bag, lower this process's CPU priority by this much
+    bag_niceness: with a bag in the observer, lower this process's CPU priority by this much
     once the nodes are started (mobman_ros.priority.yield_cpu: the loop's
     processes go first; mobman-demo does, by RECORDER_NICENESS; 0, the
     default, leaves it, for a caller that goes on with other work here).
@@ -313,9 +319,12 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
         return min(steps, int(round(recorder.last_stamp / (dt * 1e9))) + 1)
 
     bagged = []
+    observed_bag = bag is not None and bag_in == 'observer'
+    sim_args = [] if bag is None or observed_bag else [
+        '-p', f'bag:={bag}', '-p', f'bag_reliability:={bag_reliability}']
 
     def subscribe(node):
-        if bag is not None:
+        if observed_bag:
             # before the observer's own subscriptions: once the simulator has
             # matched those (it waits for ~/ground_truth's), it has the bag's too
             from mobman_ros.bag_recorder import BagRecorder
@@ -375,6 +384,20 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
                 until.append(last_ns + 1)
         return recorder.waiting_for_truth(until[0])
 
+    seen = [0]
+
+    def new_rows():
+        came, seen[0] = recorder.rows_seen - seen[0], recorder.rows_seen
+        return came
+
+    def drain(executor):
+        # the nodes' last messages: the bag's, or (a bag in the simulator, which
+        # has the controller's last ~/state rows) the observer's own
+        if bagged:
+            drain_bag(executor, bagged[0])
+        elif sim_args:
+            drain_quiet(executor, new_rows)
+
     logs = {}
     task_dir = tempfile.TemporaryDirectory()
     try:
@@ -390,9 +413,11 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
                                sim_params=sim_params, logs=logs, timeout=timeout,
                                on_period=show_progress if progress else None,
                                settle=truth_on_its_way, node_name='demo_recorder',
-                               drain=(lambda ex: drain_bag(ex, bagged[0])) if bag else None,
-                               exits=exits, started=lower if bag and bag_niceness > 0 else None,
-                               spawned=children.update)
+                               drain=drain,
+                               exits=exits,
+                               started=lower if bagged and bag_niceness > 0 else None,
+                               spawned=children.update, sim_args=sim_args,
+                               sim_records=bool(sim_args))
         except TimeoutError:
             raise TimeoutError(f'{recorded()} of {steps} steps in {timeout} s') from None
     finally:
@@ -401,6 +426,13 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
         task_dir.cleanup()
         bag_counts = bagged[0].close() if bagged else None
         bag_lost = bagged[0].lost() if bagged else None
+    if sim_args:                  # the simulator closed it as it exited
+        from mobman_ros.bag_recorder import BagError
+        from mobman_ros.bag_recorder import bag_summary
+        try:
+            bag_counts, bag_lost = bag_summary(bag)
+        except BagError as exc:
+            raise RuntimeError(f"the simulator's bag: {exc}") from None
     if progress:
         sys.stderr.write('\n')
     info = {'steps_requested': steps, 'wall_seconds': run['wall_seconds'],
@@ -436,11 +468,16 @@ def drain_bag(executor, bag, quiet=0.3, longest=5.0):
     simulator's final ground truth, the last command) is still in the
     recorder's queues.
     """
+    drain_quiet(executor, bag.take_pending, quiet, longest)
+
+
+def drain_quiet(executor, taken, quiet=0.3, longest=5.0):
+    """Spin until taken() (what came since its last call) has been 0 for ``quiet`` s."""
     start = last = time.monotonic()
     while executor.context.ok():
         executor.spin_once(timeout_sec=0.05)
         now = time.monotonic()
-        if bag.take_pending():
+        if taken():
             last = now
         elif now - last >= quiet or now - start >= longest:
             break
@@ -497,10 +534,15 @@ def build_parser():
     p.add_argument('--bag', action='store_true',
                    help='record every topic of the run into OUT/bag/ (a rosbag2 MCAP bag, '
                    'as ros2 bag record -s mcap writes it; docs/outputs.md)')
+    p.add_argument('--bag-in', choices=BAG_PLACES, default=BAG_PLACES[0],
+                   help="with --bag, where the bag is recorded: in the simulator's process "
+                   "(default; the loop's messages reach it without another process's "
+                   "wake-ups) or in mobman-demo's own process, a recorder apart from the "
+                   'loop (docs/outputs.md)')
     p.add_argument('--bag-niceness', type=int, default=RECORDER_NICENESS, metavar='N',
-                   help="with --bag, lower the recording process's CPU priority by N "
-                   f'(nice, 0-19; default {RECORDER_NICENESS}) once the nodes run, so that '
-                   'the control loop goes first; 0 keeps it')
+                   help="with --bag-in observer, lower the recording process's CPU priority "
+                   f'by N (nice, 0-19; default {RECORDER_NICENESS}) once the nodes run, so '
+                   'that the control loop goes first; 0 keeps it')
     p.add_argument('--bag-reliability', choices=RELIABILITIES, default=RELIABILITIES[0],
                    help="with --bag, how the recorder takes the loop's topics: reliable "
                    '(default; nothing lost) or best_effort (the loop re-sends the recorder '
@@ -562,7 +604,7 @@ def main(argv=None):
                                recorder=streaming, bag=bag, exits=exits,
                                stop_requested=interruption.requested,
                                bag_niceness=args.bag_niceness,
-                               bag_reliability=args.bag_reliability)
+                               bag_reliability=args.bag_reliability, bag_in=args.bag_in)
     except (RuntimeError, TimeoutError, Interrupted) as exc:
         rec.close()
         if interruption.signum is None:
@@ -589,7 +631,8 @@ def main(argv=None):
     m['steps_missing_ground_truth'] = counts['no_truth']
     m['steps_unanswered'] = steps - counts['rows']     # states lost (faults) or refused
     if bag is not None:
-        m['bag'] = {'path': bag, 'messages': sum(info['bag_counts'].values()),
+        m['bag'] = {'path': bag, 'recorded_in': args.bag_in,
+                    'messages': sum(info['bag_counts'].values()),
                     'topics': {t: n for (t, _), n in sorted(info['bag_counts'].items())},
                     'lost': {t: n for (t, _), n in info['bag_lost'].items()}}
         for (topic, _), n in info['bag_lost'].items():

@@ -24,5 +24,12 @@ it misses is counted (mobman_ros.bag_recorder; docs/outputs.md says what
 each costs).
 """
 
-#: How the recorder may subscribe: the first is the default.
-RELIABILITIES = ('reliable', 'best_effort')
+from mobman_control.params import BAG_RELIABILITIES
+
+#: How the recorder may subscribe: the first is the default (the simulator's
+#: bag parameter takes the same, from its schema).
+RELIABILITIES = BAG_RELIABILITIES
+
+#: Where mobman-demo records its bag: in the simulator's process (the first,
+#: the default: its ``bag`` parameter) or in mobman-demo's own observer process.
+BAG_PLACES = ('simulator', 'observer')

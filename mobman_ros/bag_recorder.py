@@ -52,6 +52,7 @@ from rclpy.qos import DurabilityPolicy
 from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
+import yaml
 
 from .bag_options import RELIABILITIES
 from .priority import NICEST
@@ -62,6 +63,8 @@ from .priority import yield_cpu
 DEPTH = 10000
 #: Seconds between two takes of the recorder node (well within DEPTH messages).
 TAKE_PERIOD = 0.01
+#: Seconds between two looks at how many writers a recorded topic has.
+WRITERS_RECHECK = 0.1
 
 #: The package's topics, as the launch file and mobman-demo wire them:
 #: name -> (type, durability of their publishers).
@@ -264,18 +267,27 @@ class BagRecorder:
     package's own (:data:`KNOWN_TOPICS`) among them are subscribed at once.
     reliability: ``'reliable'`` or ``'best_effort'`` (:func:`recording_qos`;
     written into metadata.yaml's ``custom_data`` as ``recording_reliability``).
+    in_process: topics that only publishers of this process write (the
+    simulator's own, for its bag): taken best effort whatever reliability
+    says. Within one process the middleware hands each message straight to
+    the subscription's queue (DEPTH deep, emptied by every take), so a
+    reliable reader there would be safe for nothing and still cost the
+    writer the reliable protocol's bookkeeping; the sequence numbers still
+    check that nothing was lost.
     Call :meth:`discover` now and then to pick up the others, and
     :meth:`close` at the end (after the publishers are gone and the last
     messages taken, for a complete bag).
     """
 
     def __init__(self, node, path, topics=None, custom_data=None,
-                 reliability=RELIABILITIES[0]):
+                 reliability=RELIABILITIES[0], in_process=()):
         """Open the bag at path and subscribe the known topics at once."""
         recording_qos((), reliability=reliability)     # BagError before any folder is made
         self.node = node
         self.reliability = reliability
         data = dict(custom_data or {}, recording_reliability=reliability)
+        if in_process:
+            data['taken_best_effort_in_process'] = ' '.join(sorted(in_process))
         self.writer = BagWriter(path, data)
         # The subscriptions are on a node of their own that no executor spins:
         # take_pending() takes their messages in one go, several per call, at
@@ -288,13 +300,23 @@ class BagRecorder:
         self._conns = {}
         self.topics = None if topics is None else set(topics)
         self.subscribed = {}              # (topic, type) -> subscription
+        self._taking = ()                 # its items, as take_pending goes through them
+        self._recheck = {}                # key -> when to ask its writers' count again
         self.skipped = set()
         self.messages = 0
         self.sequences = SequenceCheck()
+        self.in_process = frozenset(in_process)
         for topic, (type_name, durability) in KNOWN_TOPICS.items():
             if self._wanted(topic):
                 self._subscribe(topic, type_name,
-                                recording_qos((), durability, reliability))
+                                recording_qos((), durability, self._reliability(topic)))
+
+    def own_node(self):
+        """Return (name, namespace) of the node its subscriptions are on (to tell them apart)."""
+        return self._takes.get_name(), self._takes.get_namespace()
+
+    def _reliability(self, topic):
+        return RELIABILITIES[1] if topic in self.in_process else self.reliability
 
     def _wanted(self, topic):
         return self.topics is None or topic in self.topics
@@ -314,7 +336,7 @@ class BagRecorder:
                 if not publishers:
                     continue              # only subscribers so far
                 try:
-                    qos = recording_qos(publishers, reliability=self.reliability)
+                    qos = recording_qos(publishers, reliability=self._reliability(topic))
                     self._subscribe(topic, type_name, qos)
                     added += 1
                     self.node.get_logger().info(
@@ -330,6 +352,7 @@ class BagRecorder:
             raise BagError(f'{topic}: no message definition of {type_name}')
         self.subscribed[(topic, type_name)] = self._takes.create_subscription(
             message_class(type_name), topic, _never_called, qos, raw=True)
+        self._taking = tuple(self.subscribed.items())
 
     def _connection(self, key):
         """Return the bag's connection of (topic, type), made at its first message."""
@@ -344,18 +367,25 @@ class BagRecorder:
                 for p in self.node.get_publishers_info_by_topic(topic)
                 if p.topic_type == type_name]
 
-    def take_pending(self):
+    def taking(self, topics):
+        """Return the subscriptions of the topics, for :meth:`take_pending` to go through."""
+        return tuple((key, sub) for key, sub in self._taking if key[0] in topics)
+
+    def take_pending(self, subscriptions=None):
         """
         Record every message waiting in the subscriptions' queues; return how many.
 
         Call it often (every 10 ms or so) while recording, and once more at
         the end. The messages are written in the order they were received,
         each stamped with its reception time (the middleware's, system clock),
-        as rosbag2 stamps them.
+        as rosbag2 stamps them. subscriptions: only those (:meth:`taking`;
+        default all), for an owner that takes its busiest topics more often
+        than the rest.
         """
         got = []
         note = self.sequences.note
-        for key, sub in list(self.subscribed.items()):
+        shared, recheck, now = self.sequences.shared, self._recheck, None
+        for key, sub in self._taking if subscriptions is None else subscriptions:
             before = len(got)
             try:
                 with sub.handle:
@@ -367,8 +397,14 @@ class BagRecorder:
                         got.append((info.get('received_timestamp') or time.time_ns(), key,
                                     data))
                         note(key, info.get('publication_sequence_number'))
-                if len(got) > before and sub.get_publisher_count() > 1:
-                    self.sequences.shared.add(key)    # two writers' numbers: not checked
+                if len(got) > before and key not in shared:
+                    # two writers' numbers are not checked (asked of the graph at most
+                    # every WRITERS_RECHECK s a topic: the query costs more than a take)
+                    now = time.monotonic() if now is None else now
+                    if now >= recheck.get(key, 0.0):
+                        recheck[key] = now + WRITERS_RECHECK
+                        if sub.get_publisher_count() > 1:
+                            shared.add(key)
             except Exception:    # noqa: B902 - a subscription or context already gone
                 continue
         got.sort(key=_first)
@@ -396,8 +432,36 @@ class BagRecorder:
         except Exception:        # noqa: B902 - shutting down: the context may be gone
             pass
         self.subscribed.clear()
+        self._taking = ()
         self.writer.close()
         return dict(self.writer.counts)
+
+
+def bag_summary(folder):
+    """
+    Return (counts, lost) of a closed bag, from its metadata.yaml: {(topic, type): n} each.
+
+    counts: the messages of each topic; lost: what the writers' sequence
+    numbers said was lost (custom_data ``messages_lost``, as :meth:`BagRecorder.close`
+    writes it). For a bag another process wrote (the simulator node's ``bag``).
+    BagError if the folder has no readable metadata.yaml (the bag was not closed).
+    """
+    path = os.path.join(folder, 'metadata.yaml')
+    try:
+        with open(path, encoding='utf-8') as f:
+            meta = yaml.safe_load(f)['rosbag2_bagfile_information']
+        listed = [(t['topic_metadata']['name'], t['topic_metadata']['type'],
+                   int(t['message_count'])) for t in meta['topics_with_message_count']]
+        said = (meta.get('custom_data') or {}).get('messages_lost', 'none')
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError) as exc:
+        raise BagError(f'{path}: not the metadata of a closed bag ({exc})') from None
+    counts = {(topic, type_name): n for topic, type_name, n in listed}
+    types = {topic: type_name for topic, type_name, _ in listed}
+    lost = {}
+    for item in ([] if said == 'none' else said.split('; ')):
+        topic, _, n = item.rpartition(' ')
+        lost[(topic, types.get(topic, ''))] = int(n)
+    return counts, lost
 
 
 def _never_called(data):

@@ -133,7 +133,8 @@ def stop(proc, timeout=5.0):
 def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params=None,
                  domain_id=None, sim_params=None, logs=None, timeout=None, on_period=None,
                  settle=None, settle_timeout=2.0, env=None, node_name='lockstep_observer',
-                 drain=None, exits=None, started=None, spawned=None):
+                 drain=None, exits=None, started=None, spawned=None, sim_args=(),
+                 sim_records=False):
     """
     Run the two nodes in lockstep, observed, until ``done()``; return {'wall_seconds': ...}.
 
@@ -155,6 +156,10 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
     both are started (to read their CPU time, mobman_ros.cpu_time).
     started(): called once both processes are started (a bag recorder lowers
     this process's priority then, which the processes do not inherit).
+    sim_args: more arguments of the simulator's ``--ros-args`` (e.g. ``-p
+    bag:=DIR``). sim_records: the simulator records a bag; it is then stopped
+    after the controller, so that the controller's last messages (its
+    ``~/state`` rows still batched) reach the bag before it closes.
     wall_seconds runs from the simulator's start to the end of settling.
 
     Raises RuntimeError if a process exits or the controller does not come
@@ -194,7 +199,7 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
 
         _spin(executor, controller_up, 0.05)
         spawn('sim', sim_command(scenario_path, params_file=sim_params,
-                                 imu=_takes_tilt(controller_yaml)))
+                                 imu=_takes_tilt(controller_yaml)) + list(sim_args))
         if spawned is not None:
             spawned(dict(procs))
         if started is not None:
@@ -218,7 +223,7 @@ def run_lockstep(scenario_path, controller_yaml, subscribe, done, *, task_params
             _spin(executor, lambda: not settle() or time.monotonic() > end, PERIOD)
         return {'wall_seconds': time.perf_counter() - t0}
     finally:
-        for name in ('sim', 'controller'):
+        for name in ('controller', 'sim') if sim_records else ('sim', 'controller'):
             if name in procs:
                 stop(procs[name])
                 if exits is not None:

@@ -51,6 +51,17 @@ held command (``faulted_steps``). A delayed state carries its own, older
 stamp; the command that answers it is the answer of the step in which it
 was published, as in the in-process runner.
 
+A bag (parameter ``bag``, a new folder): the node records every topic of
+the graph into a rosbag2 MCAP bag from its own process
+(:class:`mobman_ros.bag_recorder.BagRecorder` on this node). Its own
+messages reach the bag's subscriptions without a transport, the
+controller's with the same delivery that brings the effort commands, and
+what came is taken right after each published state, while the controller
+computes its answer: a recorder process of its own would have to be woken
+for nearly every message (docs/outputs.md, what recording costs). The bag
+is closed, with what the writers' sequence numbers say was lost, when the
+node is destroyed.
+
 The messages are written and read in the format of the ``wire_format``
 parameter (``mobman_ros.wire``: serialised CDR written in place, or message
 objects). ``clock_period`` thins out ``/clock`` and
@@ -65,6 +76,7 @@ travelled path and the surface, every ``1 / marker_rate`` s of sim time
 """
 
 import math
+import os
 import sys
 import time
 
@@ -114,6 +126,12 @@ from .wire import WireError
 from .wiring import CONTROLLER_REMAPS
 from .wiring import topics_text
 from .wiring import WiringHint
+
+#: Wall seconds between two scans of the graph by the simulator's bag.
+BAG_SCAN_PERIOD = 0.5
+#: The bag takes its per-step topics after each state it publishes, all of them
+#: after every this many (10 ms of the paper's sim time).
+BAG_ALL_EVERY = 10
 
 
 class HeldSteps:
@@ -205,6 +223,9 @@ class SimNode(Node):
         self._description_pub = self.create_publisher(String, '/robot_description', latched)
         self._description_pub.publish(String(data=self.robot_description))
         self._start_markers(values['marker_rate'], values['odom_frame'])
+        self._bag = None
+        if values['bag']:
+            self._bag = self._open_bag(values['bag'], values['bag_reliability'])
 
         self._clock_msg = ClockMsg()      # the sim time of the state being published
         self._clock_sent_ns = None        # the last /clock published
@@ -362,22 +383,31 @@ class SimNode(Node):
                 f'lockstep: no command for {now - self._published_at:.3f} s: stepping '
                 'with the held efforts', throttle_duration_sec=10.0)
             self._advance()
-        elif now - self._republished_at > 0.1:
-            # The state may have gone out before the controller matched: send it again
-            # (same stamp; a controller answers each stamp once).
+        elif self.counters['commands'] == 0 and now - self._republished_at > 0.1:
+            # The first state may have gone out before the controller matched: send it
+            # again (same stamp; a controller answers each stamp once). Once it has
+            # answered, it is matched: a controller that stops answering is not sent
+            # its last state over and over (a bag would record every copy).
             self._republished_at = now
             self._send()
 
     def _connected(self):
-        return (self._js_pub.get_subscription_count() > 0
-                and self._odom_pub.get_subscription_count() > 0
-                and self._wrench_pub.get_subscription_count() > 0
+        return (self._readers(self._js_pub) > 0 and self._readers(self._odom_pub) > 0
+                and self._readers(self._wrench_pub) > 0
                 and self.count_publishers(self._command_topic()) > 0
-                and (self._truth_pub is None or self._truth_pub.get_subscription_count() > 0))
+                and (self._truth_pub is None or self._readers(self._truth_pub) > 0))
+
+    def _readers(self, pub):
+        """Return the subscribers of pub's topic, this node's own bag left out."""
+        if self._bag is None:
+            return pub.get_subscription_count()
+        own = self._bag.own_node()
+        return sum(1 for s in self.get_subscriptions_info_by_topic(pub.topic_name)
+                   if (s.node_name, s.node_namespace) != own)
 
     def _wiring_text(self):
         """Say which of the lockstep's topics have no controller on them."""
-        subs = {p.topic_name: p.get_subscription_count()
+        subs = {p.topic_name: self._readers(p)
                 for p in (self._js_pub, self._odom_pub, self._wrench_pub)}
         pubs = self.count_publishers(self._command_topic())
         text = (f'no controller after {self._hint.after:g} s: subscribers on '
@@ -385,7 +415,7 @@ class SimNode(Node):
                 f'{pubs}')
         if self._truth_pub is not None:
             text += (f', subscribers on {self._truth_pub.topic_name}: '
-                     f'{self._truth_pub.get_subscription_count()}')
+                     f'{self._readers(self._truth_pub)}')
         return (text + '. Lockstep waits for all of them; start the controller remapped to '
                 f'these topics ({CONTROLLER_REMAPS}, as the launch file does)')
 
@@ -484,6 +514,55 @@ class SimNode(Node):
         if imu is not None:
             self._imu_pub.publish(imu)
         self._send_truth()
+        if self._bag is not None:       # while the controller computes its answer
+            self._bag_sends += 1
+            self._bag.take_pending(None if self._bag_sends % BAG_ALL_EVERY == 0
+                                   else self._bag_busiest)
+
+    def _open_bag(self, folder, reliability):
+        """Return a BagRecorder of the graph into the new folder; ValueError naming bag."""
+        from .bag_recorder import BagError
+        from .bag_recorder import BagRecorder
+        try:
+            # the per-step topics only this node writes: best effort costs their
+            # writers nothing, and nothing is dropped within one process
+            steps = [p.topic_name for p in (self._clock_pub, self._js_pub, self._odom_pub,
+                                            self._wrench_pub, self._imu_pub) if p is not None]
+            own = steps + [p.topic_name for p in (self._truth_pub,
+                                                  getattr(self, '_marker_pub', None))
+                           if p is not None]
+            bag = BagRecorder(self, os.path.abspath(folder), reliability=reliability,
+                              custom_data={'recorded_by': 'mobman sim node',
+                                           'scenario': self.scenario_path},
+                              in_process=own)
+        except BagError as exc:
+            raise ValueError(f'bag: {exc}') from None
+        bag.discover()
+        # one message of each a step: taken after every state, the rest every BAG_ALL_EVERY
+        self._bag_busiest = bag.taking(set(steps) | {self._command_topic()})
+        self._bag_sends = 0
+        # other topics, and what comes while no state is published (a controller's
+        # last messages, a paused loop)
+        self.create_timer(BAG_SCAN_PERIOD, self._scan_bag,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f'recording to {folder} (MCAP, {reliability}; its own per-step '
+                               'topics best effort, within this process)')
+        return bag
+
+    def _scan_bag(self):
+        self._bag.discover()
+        self._bag.take_pending()
+
+    def _close_bag(self):
+        """Take what waits, close the bag (its metadata.yaml), log what it holds and lost."""
+        bag, self._bag = self._bag, None
+        counts = bag.close()
+        log = self.get_logger()
+        log.info(f'bag {bag.writer.path}: {sum(counts.values())} messages on '
+                 f'{len(counts)} topics')
+        for (topic, _), n in bag.lost().items():
+            log.warning(f'bag: {n} messages of {topic} were lost '
+                        '(skipped in the sequence numbers of its writer)')
 
     def _send_clock(self):
         """Publish /clock if clock_period has passed since the last one (or time went back)."""
@@ -589,11 +668,16 @@ class SimNode(Node):
         return response
 
     def destroy_node(self):
-        """Publish the ground truth still waiting, close the World, destroy the node."""
+        """Publish the ground truth still waiting, close the bag and the World; destroy."""
         try:
             self._flush_truth()
         except Exception:        # noqa: B902 - shutting down: the context may be gone
             pass
+        if getattr(self, '_bag', None) is not None:
+            try:
+                self._close_bag()
+            except OSError as exc:
+                self.get_logger().error(f'bag: not closed: {exc}')
         self.world.close()
         return super().destroy_node()
 

@@ -88,12 +88,17 @@ def stamp_ns(msg):
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
-@pytest.fixture(scope='module')
-def bagged_run(tmp_path_factory):
-    """Run STEPS lockstep steps over DDS with a bag; return (observer, info, bag contents)."""
+@pytest.fixture(scope='module', params=['simulator', 'observer'])
+def bagged_run(tmp_path_factory, request):
+    """
+    Run STEPS lockstep steps over DDS with a bag; return (observer, info, bag contents).
+
+    Recorded in the simulator's process (mobman-demo's default) and in the
+    observer's (--bag-in observer): every test of the bag holds for both.
+    """
     folder = str(tmp_path_factory.mktemp('bagged') / 'bag')
     recorder, info = run_over_ros(SCENARIO, CONTROLLER, STEPS, domain_id=domain_id(11),
-                                  timeout=120.0, bag=folder)
+                                  timeout=120.0, bag=folder, bag_in=request.param)
     return recorder, info, read_bag(folder), folder
 
 
@@ -195,6 +200,31 @@ def test_the_bag_holds_exactly_the_rows_the_observer_got(bagged_run):
     assert all(list(observer.state[k]) == state[k] for k in state)
     assert truth.keys() == observer.truth.keys()
     assert all(list(observer.truth[k]) == truth[k] for k in truth)
+
+
+def test_the_bag_says_which_process_recorded_it(bagged_run):
+    """custom_data: the simulator node, its per-step topics taken best effort; or the demo."""
+    _, _, (meta, _, _), folder = bagged_run
+    custom = meta['custom_data']
+    if custom['recorded_by'] == 'mobman sim node':
+        own = set(custom['taken_best_effort_in_process'].split())
+        assert set(LOOP_TOPICS) | {'/clock', '/sim/ground_truth'} <= own
+        assert '/sim/effort_commands' not in own        # the controller's: reliable
+    else:
+        assert custom['recorded_by'] == 'mobman-demo'
+        assert 'taken_best_effort_in_process' not in custom
+
+
+def test_the_simulator_refuses_a_bag_folder_that_exists(tmp_path):
+    """ros2 run mobman sim -p bag:=DIR that exists: one line naming bag, status 2, untouched."""
+    (tmp_path / 'keep').write_text('x')
+    argv = [sys.executable, '-m', 'mobman_ros.sim_node', '--ros-args', '-p', f'bag:={tmp_path}']
+    proc = subprocess.run(argv, env=ros_env(domain_id(12)), capture_output=True, text=True,
+                          timeout=60.0)
+    output = proc.stdout + proc.stderr
+    assert proc.returncode == 2, output
+    assert 'bag:' in output and 'exists' in output and 'Traceback' not in output
+    assert os.listdir(tmp_path) == ['keep']
 
 
 def test_log_lines_from_before_the_recorder_matched_are_kept(bagged_run):

@@ -123,10 +123,10 @@ def _launch_nodes(path):
 
 
 def test_launch_file_starts_both_nodes_wired_together():
-    """The launch file: sim, controller (and recorder) of package mobman, sim time, remappings."""
+    """The launch file: sim and controller of package mobman, sim time, remappings."""
     nodes = _launch_nodes(os.path.join(ROOT, 'launch', 'mobman.launch.py'))
     by_exe = {ast.literal_eval(n['executable']): n for n in nodes}
-    assert set(by_exe) == {'sim', 'controller', 'recorder'}
+    assert set(by_exe) == {'sim', 'controller'}
     for n in nodes:
         assert ast.literal_eval(n['package']) == 'mobman'
     ctrl = by_exe['controller']

@@ -109,13 +109,13 @@ def test_the_description_declares_every_argument_then_checks_them(stand_ins):
 
 @pytest.mark.parametrize('bag', [False, True])
 def test_every_node_shuts_the_launch_down_when_it_exits(stand_ins, tmp_path, bag):
-    """sim, controller (and the recorder with bag:=DIR): an OnProcessExit -> Shutdown each."""
+    """The sim and the controller: an OnProcessExit -> Shutdown each; bag:=DIR is the sim's."""
     values = _values(stand_ins, bag=str(tmp_path / 'bag') if bag else '')
     entities = stand_ins.launch_setup(_context(values))
     nodes = [e for e in entities if type(e).__name__ == 'Node']
     handlers = [e for e in entities if type(e).__name__ == 'RegisterEventHandler']
     executables = [n.kwargs['executable'] for n in nodes]
-    assert executables == ['sim', 'controller'] + (['recorder'] if bag else [])
+    assert executables == ['sim', 'controller']
     assert len(handlers) == len(nodes)
     for node, handler in zip(nodes, handlers):
         (on_exit,) = handler.args
@@ -125,9 +125,8 @@ def test_every_node_shuts_the_launch_down_when_it_exits(stand_ins, tmp_path, bag
         assert type(emit.kwargs['event']).__name__ == 'Shutdown'
     sim = nodes[0]
     assert sim.kwargs['parameters'][1] == {'scenario': values['scenario'], 'mode': 'lockstep'}
-    if bag:
-        assert nodes[2].kwargs['parameters'] == [{'out': str(tmp_path / 'bag'),
-                                                  'reliability': 'reliable'}]
+    recorded = {'bag': str(tmp_path / 'bag'), 'bag_reliability': 'reliable'} if bag else {}
+    assert sim.kwargs['parameters'][3] == recorded
 
 
 def test_a_bad_argument_stops_the_launch_before_any_node(stand_ins, monkeypatch):

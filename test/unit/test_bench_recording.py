@@ -38,9 +38,9 @@ def _result(rates, loops):
 
 def test_the_goal_is_judged_for_the_reliable_and_the_best_effort_bag():
     """--bag at 0.90 of the rate misses 0.95; best effort at 0.97 meets it; each line says so."""
-    rates = [{'without': 1000.0, 'bag': 900.0, 'bag_same_priority': 880.0,
+    rates = [{'without': 1000.0, 'bag': 900.0, 'bag_observer': 880.0,
               'bag_best_effort': 970.0}]
-    loops = [{'without': 800.0, 'bag': 880.0, 'bag_same_priority': 890.0,
+    loops = [{'without': 800.0, 'bag': 880.0, 'bag_observer': 890.0,
               'bag_best_effort': 810.0}]
     text = report(_result(rates, loops))
     assert "goal: --bag keeps >= 0.95 of the rate (median of the rounds' ratios): NOT met" in text
