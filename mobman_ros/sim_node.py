@@ -383,11 +383,9 @@ class SimNode(Node):
                 f'lockstep: no command for {now - self._published_at:.3f} s: stepping '
                 'with the held efforts', throttle_duration_sec=10.0)
             self._advance()
-        elif self.counters['commands'] == 0 and now - self._republished_at > 0.1:
-            # The first state may have gone out before the controller matched: send it
-            # again (same stamp; a controller answers each stamp once). Once it has
-            # answered, it is matched: a controller that stops answering is not sent
-            # its last state over and over (a bag would record every copy).
+        elif now - self._republished_at > 0.1:
+            # The state may have gone out before the controller matched: send it again
+            # (same stamp; a controller answers each stamp once).
             self._republished_at = now
             self._send()
 

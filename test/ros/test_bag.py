@@ -361,10 +361,13 @@ def test_a_best_effort_bag_counts_what_it_lost_and_says_how_it_recorded(tmp_path
 
     Whether a best-effort recorder misses a message depends on the machine's
     load: the test asserts what holds either way. Every stamp the bag holds
-    is one of the loop's, none twice; between a loop topic's first and last
-    message in the bag (one a step, its writer numbering them 1, 2, 3, ...),
-    the messages there plus those the check counts as lost are exactly the
-    steps spanned; metadata.yaml names the reliability and the losses.
+    is one of the loop's, none twice but the last: a lockstep simulator
+    sends its waiting state again every 0.1 s, and with the bag in the
+    simulator the controller is stopped first. Between a loop topic's first
+    and last message in the bag (one a step, its writer numbering them 1,
+    2, 3, ...), the messages there plus those the check counts as lost are
+    exactly the steps spanned and those copies; metadata.yaml names the
+    reliability and the losses.
     """
     folder = str(tmp_path / 'bag')
     _, info = run_over_ros(SCENARIO, CONTROLLER, STEPS, domain_id=domain_id(11),
@@ -377,10 +380,11 @@ def test_a_best_effort_bag_counts_what_it_lost_and_says_how_it_recorded(tmp_path
         assert topic in custom['messages_lost_checked_on'].split()
         stamps = [stamp_ns(m) for _, m in topics.get(topic, ())]
         assert stamps, topic                   # a subscription that took nothing at all
-        assert len(set(stamps)) == len(stamps)
+        copies = len(stamps) - len(set(stamps))
+        assert stamps.count(max(stamps)) == 1 + copies, topic    # only the last one again
         assert all(s % DT_NS == 0 and s >= 0 for s in stamps)
         spanned = (max(stamps) - min(stamps)) // DT_NS + 1
-        assert len(stamps) + lost.get(topic, 0) == spanned, (topic, len(stamps), lost)
+        assert len(stamps) + lost.get(topic, 0) == spanned + copies, (topic, len(stamps), lost)
     assert (custom['messages_lost'] == 'none') == (not lost)
 
 
