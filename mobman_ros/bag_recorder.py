@@ -418,8 +418,13 @@ class BagRecorder:
         """Return {(topic, type): messages lost} where any were (:class:`SequenceCheck`)."""
         return self.sequences.lost()
 
-    def close(self):
-        """Take what is waiting, destroy the subscriptions, write the bag's index and metadata."""
+    def close(self, logger=None):
+        """
+        Take what is waiting, destroy the subscriptions, write the bag's index and metadata.
+
+        Returns the counts {(topic, type): messages}; with a logger, says what
+        the bag holds (info) and each topic's losses (a warning).
+        """
         if self.node.context.ok():
             self.take_pending()
         # what the writers' sequence numbers say, in metadata.yaml for any reader
@@ -434,7 +439,14 @@ class BagRecorder:
         self.subscribed.clear()
         self._taking = ()
         self.writer.close()
-        return dict(self.writer.counts)
+        counts = dict(self.writer.counts)
+        if logger is not None:
+            logger.info(f'bag {self.writer.path}: {sum(counts.values())} messages on '
+                        f'{len(counts)} topics')
+            for (topic, _), n in self.lost().items():
+                logger.warning(f'bag: {n} messages of {topic} were lost '
+                               '(skipped in the sequence numbers of its writer)')
+        return counts
 
 
 def bag_summary(folder):
@@ -529,13 +541,7 @@ class RecorderNode(Node):
         """Close the bag (its metadata.yaml is written now), then destroy the node."""
         recorder = getattr(self, 'recorder', None)
         if recorder is not None:
-            counts = recorder.close()
-            self.get_logger().info(
-                f'bag {recorder.writer.path}: {sum(counts.values())} messages on '
-                f'{len(counts)} topics')
-            for (topic, _), n in recorder.lost().items():
-                self.get_logger().warning(f'bag: {n} messages of {topic} were lost '
-                                          '(skipped in the sequence numbers of its writer)')
+            recorder.close(self.get_logger())
         return super().destroy_node()
 
 

@@ -23,6 +23,7 @@ through :func:`run_node`.
 
 import gc
 import signal
+import time
 
 import rclpy
 from rclpy.exceptions import ParameterException
@@ -76,7 +77,7 @@ def run_node(node_class, args=None, name=None):
     # context shut down only after the last callback has returned, so no timer or
     # subscription of the node ever runs on a context that is gone (rclpy's own
     # handlers shut the context down under a running callback). A second signal
-    # interrupts at once.
+    # interrupts at once, unless it comes within SIGNAL_GRACE of the first.
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = StopRequest()
     node = None
@@ -95,34 +96,52 @@ def run_node(node_class, args=None, name=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        stop.restore()
+        # The handlers stay through the clean-up: a signal within SIGNAL_GRACE of the
+        # first is still the same request. Then the process only exits: a late one
+        # (launch's own SIGINT after the terminal's) is ignored, for with Python's
+        # handlers back, or none while the interpreter finalises, it would end the
+        # process by the signal (status -2) instead of 0.
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        for s in StopRequest.SIGNALS:
+            signal.signal(s, signal.SIG_IGN)
     return 0
+
+
+#: Signals within this long (s) of the first are the same request to stop: Ctrl-C
+#: on ``ros2 launch`` reaches every process of the terminal's group, and launch then
+#: sends each node a SIGINT of its own, a few milliseconds later.
+SIGNAL_GRACE = 1.0
 
 
 class StopRequest:
     """
     SIGINT and SIGTERM as a request to stop a loop, which checks :meth:`requested`.
 
-    With ``second_interrupts`` (a node's spin loop) a second signal raises
-    KeyboardInterrupt; without (mobman-demo, whose clean-up must not be cut
-    short) later signals are ignored: the first one counts.
+    With ``second_interrupts`` (a node's spin loop) a signal that comes more
+    than ``grace`` s after the first raises KeyboardInterrupt (a person's
+    second Ctrl-C, launch's SIGTERM after its own time-out); those within
+    ``grace`` are the same request. Without (mobman-demo, whose clean-up
+    must not be cut short) later signals are ignored: the first one counts.
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
-    def __init__(self, second_interrupts=True):
+    def __init__(self, second_interrupts=True, grace=SIGNAL_GRACE, clock=time.monotonic):
         """Install the handlers (the previous ones come back with restore())."""
         self.signum = None
+        self._at = None
         self._second_interrupts = second_interrupts
+        self._grace = grace
+        self._clock = clock
         self._previous = {s: signal.signal(s, self._on_signal) for s in self.SIGNALS}
 
     def _on_signal(self, signum, frame):
+        now = self._clock()
         if self.signum is None:
-            self.signum = signum
-        elif self._second_interrupts:
+            self.signum, self._at = signum, now
+        elif self._second_interrupts and now - self._at > self._grace:
             raise KeyboardInterrupt
 
     def requested(self):

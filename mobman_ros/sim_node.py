@@ -551,17 +551,6 @@ class SimNode(Node):
         self._bag.discover()
         self._bag.take_pending()
 
-    def _close_bag(self):
-        """Take what waits, close the bag (its metadata.yaml), log what it holds and lost."""
-        bag, self._bag = self._bag, None
-        counts = bag.close()
-        log = self.get_logger()
-        log.info(f'bag {bag.writer.path}: {sum(counts.values())} messages on '
-                 f'{len(counts)} topics')
-        for (topic, _), n in bag.lost().items():
-            log.warning(f'bag: {n} messages of {topic} were lost '
-                        '(skipped in the sequence numbers of its writer)')
-
     def _send_clock(self):
         """Publish /clock if clock_period has passed since the last one (or time went back)."""
         t = self._clock_msg.clock
@@ -671,9 +660,10 @@ class SimNode(Node):
             self._flush_truth()
         except Exception:        # noqa: B902 - shutting down: the context may be gone
             pass
-        if getattr(self, '_bag', None) is not None:
+        bag, self._bag = getattr(self, '_bag', None), None
+        if bag is not None:
             try:
-                self._close_bag()
+                bag.close(self.get_logger())
             except OSError as exc:
                 self.get_logger().error(f'bag: not closed: {exc}')
         self.world.close()

@@ -117,6 +117,60 @@ def test_a_running_pair_stops_cleanly_on_a_signal(trial):
         assert_clean(status, out)
 
 
+@pytest.mark.parametrize('trial', range(4))
+def test_a_running_pair_stops_cleanly_on_ctrl_c_under_launch(trial):
+    """
+    Each node gets SIGINT twice, a few ms apart, as Ctrl-C on ros2 launch sends it.
+
+    The terminal signals its whole process group, launch then sends each
+    node a SIGINT of its own: one request to stop (runtime.SIGNAL_GRACE),
+    not an interrupt inside a running callback. The second signal comes
+    after 20, 50, 100 or 200 ms (launch forwards it from its event loop).
+    """
+    env = ros_env(domain_id(25))
+    controller = Process(controller_command(CONTROLLER), env)
+    sim = Process(sim_command(SCENARIO, ground_truth=False), env)
+    try:
+        assert wait_for(lambda: controller.saw('state ok') and sim.saw('lockstep running')), \
+            ''.join(controller.lines + sim.lines)[-2000:]
+        nodes = (sim, controller) if trial % 2 == 0 else (controller, sim)
+        for p in nodes:
+            p.proc.send_signal(signal.SIGINT)
+        time.sleep((0.02, 0.05, 0.1, 0.2)[trial])
+        for p in nodes:
+            p.proc.send_signal(signal.SIGINT)
+    finally:
+        results = [p.finish() for p in (controller, sim)]
+    for status, out in results:
+        assert_clean(status, out)
+
+
+def test_a_second_signal_within_the_grace_is_the_same_request():
+    """Within SIGNAL_GRACE of the first, a signal is ignored; after it, it interrupts."""
+    from mobman_ros.runtime import StopRequest
+    now = [100.0]
+    stop = StopRequest(grace=1.0, clock=lambda: now[0])
+    try:
+        stop._on_signal(signal.SIGINT, None)
+        assert stop.requested() and stop.signum == signal.SIGINT
+        now[0] = 100.9
+        stop._on_signal(signal.SIGINT, None)          # launch's own, just after
+        assert stop.signum == signal.SIGINT
+        now[0] = 101.2
+        with pytest.raises(KeyboardInterrupt):
+            stop._on_signal(signal.SIGTERM, None)     # a second request, later
+    finally:
+        stop.restore()
+    patient = StopRequest(second_interrupts=False, grace=1.0, clock=lambda: now[0])
+    try:
+        patient._on_signal(signal.SIGTERM, None)
+        now[0] = 500.0
+        patient._on_signal(signal.SIGINT, None)       # mobman-demo: the first counts
+        assert patient.signum == signal.SIGTERM
+    finally:
+        patient.restore()
+
+
 @pytest.mark.parametrize('which', ['sim', 'controller'])
 @pytest.mark.parametrize('name', sorted(SIGNALS))
 def test_a_node_alone_stops_cleanly_on_a_signal(which, name):
