@@ -227,6 +227,45 @@ def test_the_simulator_refuses_a_bag_folder_that_exists(tmp_path):
     assert os.listdir(tmp_path) == ['keep']
 
 
+def test_the_simulator_records_in_realtime_mode_too(tmp_path):
+    """
+    mode:=realtime with bag:=DIR, a controller beside it, both stopped by SIGINT.
+
+    The bag is closed (its metadata says nothing was lost), every step the
+    simulator made is in it once, stamped k dt from 0, and there are no more
+    effort commands than states. Nothing here depends on how fast the
+    machine is: the run lasts until the controller has computed, then stops.
+    """
+    from mobman_ros.graph import controller_command
+    from mobman_ros.graph import sim_command
+    folder = tmp_path / 'bag'
+    env = ros_env(domain_id(13))
+    logs = {name: open(tmp_path / f'{name}.log', 'w') for name in ('controller', 'sim')}
+    procs = {
+        'controller': subprocess.Popen(controller_command(CONTROLLER), env=env,
+                                       stdout=logs['controller'], stderr=subprocess.STDOUT),
+        'sim': subprocess.Popen(sim_command(SCENARIO, ground_truth=False) + [
+            '-p', 'mode:=realtime', '-p', f'bag:={folder}'], env=env,
+            stdout=logs['sim'], stderr=subprocess.STDOUT)}
+    try:
+        _wait(lambda: 'state ok' in (tmp_path / 'controller.log').read_text(),
+              lambda: time.sleep(0.05))
+    finally:
+        for name in ('controller', 'sim'):          # the controller's last answers first
+            procs[name].send_signal(signal.SIGINT)
+            procs[name].wait(timeout=60.0)
+        for f in logs.values():
+            f.close()
+    output = (tmp_path / 'sim.log').read_text()
+    assert procs['sim'].returncode == 0 and 'Traceback' not in output, output[-2000:]
+    meta, topics, _ = read_bag(str(folder))
+    assert meta['custom_data']['messages_lost'] == 'none'
+    for topic in LOOP_TOPICS:
+        seen = [stamp_ns(m) for _, m in topics[topic]]
+        assert seen == [k * DT_NS for k in range(len(seen))], topic
+    assert len(topics.get('/sim/effort_commands', ())) <= len(topics['/sim/odom'])
+
+
 def test_log_lines_from_before_the_recorder_matched_are_kept(bagged_run):
     """/rosout is recorded transient-local: the simulator's start-up line is there."""
     _, _, (_, topics, _), _ = bagged_run
