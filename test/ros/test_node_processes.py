@@ -21,6 +21,7 @@ say it runs, not for a wall-clock delay) and alone while waiting for their
 peer. Miswired, each says once what it waits for.
 """
 
+import contextlib
 import signal
 import subprocess
 import sys
@@ -91,6 +92,26 @@ def assert_clean(status, out):
     assert not dirty, out[-2000:]
 
 
+@contextlib.contextmanager
+def running_pair(domain):
+    """
+    Start a controller and a lockstep simulator; yield (controller, sim, results).
+
+    The block runs once the loop does; results gets each process's (status,
+    output) when the block ends (both waited for, killed if they hang).
+    """
+    env = ros_env(domain_id(domain))
+    controller = Process(controller_command(CONTROLLER), env)
+    sim = Process(sim_command(SCENARIO, ground_truth=False), env)
+    results = []
+    try:
+        assert wait_for(lambda: controller.saw('state ok') and sim.saw('lockstep running')), \
+            ''.join(controller.lines + sim.lines)[-2000:]
+        yield controller, sim, results
+    finally:
+        results.extend(p.finish() for p in (controller, sim))
+
+
 @pytest.mark.parametrize('trial', range(6))
 def test_a_running_pair_stops_cleanly_on_a_signal(trial):
     """
@@ -100,19 +121,12 @@ def test_a_running_pair_stops_cleanly_on_a_signal(trial):
     controller once the simulator has gone.
     """
     sig = (signal.SIGINT, signal.SIGTERM)[trial % 2]
-    env = ros_env(domain_id(24))
-    controller = Process(controller_command(CONTROLLER), env)
-    sim = Process(sim_command(SCENARIO, ground_truth=False), env)
-    try:
-        assert wait_for(lambda: controller.saw('state ok') and sim.saw('lockstep running')), \
-            ''.join(controller.lines + sim.lines)[-2000:]
+    with running_pair(24) as (controller, sim, results):
         first, second = (sim, controller) if trial % 3 != 1 else (controller, sim)
         first.proc.send_signal(sig)
         if trial % 3 == 2:
             first.proc.wait(timeout=30.0)
         second.proc.send_signal(sig)
-    finally:
-        results = [p.finish() for p in (controller, sim)]
     for status, out in results:
         assert_clean(status, out)
 
@@ -127,20 +141,13 @@ def test_a_running_pair_stops_cleanly_on_ctrl_c_under_launch(trial):
     not an interrupt inside a running callback. The second signal comes
     after 20, 50, 100 or 200 ms (launch forwards it from its event loop).
     """
-    env = ros_env(domain_id(25))
-    controller = Process(controller_command(CONTROLLER), env)
-    sim = Process(sim_command(SCENARIO, ground_truth=False), env)
-    try:
-        assert wait_for(lambda: controller.saw('state ok') and sim.saw('lockstep running')), \
-            ''.join(controller.lines + sim.lines)[-2000:]
+    with running_pair(25) as (controller, sim, results):
         nodes = (sim, controller) if trial % 2 == 0 else (controller, sim)
         for p in nodes:
             p.proc.send_signal(signal.SIGINT)
         time.sleep((0.02, 0.05, 0.1, 0.2)[trial])
         for p in nodes:
             p.proc.send_signal(signal.SIGINT)
-    finally:
-        results = [p.finish() for p in (controller, sim)]
     for status, out in results:
         assert_clean(status, out)
 
