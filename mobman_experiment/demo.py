@@ -415,7 +415,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
                                settle=truth_on_its_way, node_name='demo_recorder',
                                drain=drain,
                                exits=exits,
-                               started=lower if bagged and bag_niceness > 0 else None,
+                               started=lower if observed_bag and bag_niceness > 0 else None,
                                spawned=children.update, sim_args=sim_args,
                                sim_records=bool(sim_args))
         except TimeoutError:

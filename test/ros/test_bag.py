@@ -215,6 +215,33 @@ def test_the_bag_says_which_process_recorded_it(bagged_run):
         assert 'taken_best_effort_in_process' not in custom
 
 
+@pytest.mark.parametrize('place', ['observer', 'simulator'])
+def test_only_a_bag_in_the_observer_lowers_its_priority(monkeypatch, tmp_path, place):
+    """
+    --bag-niceness: run_over_ros asks for the lowering with a bag in the observer only.
+
+    The graph is a stand-in that records what it was given (no process is
+    started, and this process's priority is not touched); with the bag in
+    the simulator, its bag parameter goes to the simulator instead.
+    """
+    import mobman_ros.graph
+    given = {}
+
+    def graph(*args, **kwargs):
+        given.update(kwargs)
+        return {'wall_seconds': 1.0}
+    monkeypatch.setattr(mobman_ros.graph, 'run_lockstep', graph)
+    folder = str(tmp_path / 'bag')
+    try:
+        run_over_ros(SCENARIO, CONTROLLER, STEPS, bag=folder, bag_in=place, bag_niceness=3)
+    except RuntimeError as exc:           # no simulator ran, so it closed no bag
+        assert place == 'simulator' and 'metadata.yaml' in str(exc)
+    assert (given['started'] is not None) == (place == 'observer')
+    assert given['sim_args'] == ([] if place == 'observer' else [
+        '-p', f'bag:={folder}', '-p', 'bag_reliability:=reliable'])
+    assert given['sim_records'] == (place == 'simulator')
+
+
 def test_the_simulator_refuses_a_bag_folder_that_exists(tmp_path):
     """ros2 run mobman sim -p bag:=DIR that exists: one line naming bag, status 2, untouched."""
     (tmp_path / 'keep').write_text('x')
