@@ -620,9 +620,13 @@ class SimNode(Node):
         inner, outer = ring_radii(self.scenario.surface)
         surface = ring_vertices(self.world.surface.sim_height, inner, outer)
         self._markers = SimMarkers(self._bodies.shapes, frame, surface)
-        self._marker_pub = self.create_publisher(
-            MarkerArray, '~/markers', QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         self._marker_every = max(1, round(1.0 / (rate * self.dt)))
+        # a history over as many steps as the loop's topics keep (LOOP_HISTORY), so that a
+        # recorder held off that long still gets every frame (20 at 20 Hz and 1 kHz)
+        depth = max(10, -(-LOOP_HISTORY // self._marker_every))
+        self._marker_pub = self.create_publisher(
+            MarkerArray, '~/markers',
+            QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE))
 
     def _publish_markers(self):
         """Publish the MarkerArray of the world as it is now; count down to the next."""
