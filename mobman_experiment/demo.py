@@ -394,7 +394,7 @@ def run_over_ros(scenario_path, controller_yaml, steps, domain_id=None, timeout=
         # the nodes' last messages: the bag's, or (a bag in the simulator, which
         # has the controller's last ~/state rows) the observer's own
         if bagged:
-            drain_bag(executor, bagged[0])
+            drain_quiet(executor, bagged[0].take_pending)
         elif sim_args:
             drain_quiet(executor, new_rows)
 
@@ -460,19 +460,15 @@ def loop_cpu_per_step(cpu):
     return {k: 1e6 * (c1[k] - c0[k]) / (n1 - n0) for k in c0}
 
 
-def drain_bag(executor, bag, quiet=0.3, longest=5.0):
-    """
-    Spin until the bag has had no message for ``quiet`` s (at most ``longest`` s).
-
-    Called once both nodes have exited: what they published last (the
-    simulator's final ground truth, the last command) is still in the
-    recorder's queues.
-    """
-    drain_quiet(executor, bag.take_pending, quiet, longest)
-
-
 def drain_quiet(executor, taken, quiet=0.3, longest=5.0):
-    """Spin until taken() (what came since its last call) has been 0 for ``quiet`` s."""
+    """
+    Spin until taken() (what came since its last call) has been 0 for ``quiet`` s.
+
+    At most ``longest`` s. Called once both nodes have exited: what they
+    published last (the simulator's final ground truth, the last command,
+    the controller's last rows) is still on its way or in a bag's queues
+    (taken: BagRecorder.take_pending).
+    """
     start = last = time.monotonic()
     while executor.context.ok():
         executor.spin_once(timeout_sec=0.05)
