@@ -131,6 +131,8 @@ controller:
     force_tilt: false
     # start maneuver: keep its accelerations within what the wheels' grip (plant.*) leaves once the surface's push on the tip is held: start_accel and start_yaw_accel scaled down together, to no less than a quarter (change 26)
     start_grip: false
+    # start_grip: take the surface's push along the planned start too (where its turns and drives take the tip), and plan it again with the limits that leaves (change 30); false: only where the tip is and where it will be on the reference
+    start_grip_along: false
     # plan the reference from the robot's first measured state onto the path's start (brake, turn, drive, turn; then the path from rest) instead of tracking the path from wherever the robot starts
     start_maneuver: false
     # run the path on a clock that slows down while the base is more than governor_deadband from its reference, so that the base catches up at no more than the path's speed (change 20)

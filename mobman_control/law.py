@@ -48,6 +48,7 @@ from .reference import resumed
 from .reference import start_limits
 from .reference import unplanned
 from .start_maneuver import grip_limits
+from .start_maneuver import StartManeuver
 from .start_maneuver import tip_push
 from .start_maneuver import tolerant_margin
 from .surface_models import rate_from_force_general
@@ -148,8 +149,8 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
                 margin = tolerant_margin(q, g, ref.surface, st.surface_estimate,
                                          (ref.theta1, ref.theta2), p.start_stroke_margin,
                                          p.start_stroke_tolerance)
-            ref = entered(ref, q, q_dot, t, gripped_limits(ref, st, p, q, t, g), margin,
-                          p.start_detour)
+            ref = within_grip(lambda limits: entered(ref, q, q_dot, t, limits, margin,
+                                                     p.start_detour), ref, st, p, q, t, g)
         if p.reference_governor:
             ref = governed(ref, t)
             st.clock = ref.path.state()
@@ -169,7 +170,8 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
         if st.planned_at is None:                                # a state made elsewhere
             st.planned_at = t
         if 0.0 < p.replan_distance < far and t - st.planned_at >= p.replan_hold:
-            ref = resumed(ref, q, q_dot, t, gripped_limits(ref, st, p, q, t, g))  # 25
+            ref = within_grip(lambda limits: resumed(ref, q, q_dot, t, limits),  # 25
+                              ref, st, p, q, t, g)
             st.planned_at = t
             st.replans += 1
             if not ref.pose_tracked(p.auto_pose_tracker):
@@ -178,19 +180,42 @@ def start_of_step(ref, st, p, q, q_dot, t, g=None):
     return ref
 
 
-def gripped_limits(ref, st, p, q, t, g):
+def within_grip(plan, ref, st, p, q, t, g):
+    """
+    Return plan(limits), a reference planned now, with the limits the grip leaves its start.
+
+    The limits are gripped_limits' (change 26); with p.start_grip_along, the
+    push is then taken along the start that plan made too (the poses of its
+    pieces, StartManeuver.poses), and where that leaves less, the start is
+    planned again with those limits (change 30). The poses are the first
+    plan's: slower limits keep its pieces' angles and distances, and a plan
+    the stroke check chooses anew is not scored a third time.
+    """
+    limits = gripped_limits(ref, st, p, q, t, g)
+    planned = plan(limits)
+    if not p.start_grip_along:
+        return planned
+    start = planned.path.inner if type(planned.path) is Governed else planned.path
+    if not isinstance(start, StartManeuver):
+        return planned
+    along = gripped_limits(ref, st, p, q, t, g, start.poses())
+    return planned if along == limits else plan(along)
+
+
+def gripped_limits(ref, st, p, q, t, g, along=()):
     """
     Return the StartLimits of a start planned now: p's, within the wheels' grip (change 26).
 
     With p.start_grip, a Geometry g and ref.grip, the accelerations are
     scaled to what the grip leaves once the push of lambda_d on the tip is
     held (start_maneuver.grip_limits), the push taken on st's estimated
-    surface where the tip is and where it will be on the reference now.
+    surface where the tip is, where it will be on the reference now and
+    with the base at the poses along (x, y, theta; change 30).
     """
     limits = start_limits(p)
     if not p.start_grip or g is None or ref.grip is None:
         return limits
-    poses = ((q[0], q[1], q[2]), ref.path.pose(t))
+    poses = ((q[0], q[1], q[2]), ref.path.pose(t), *along)
     push = tip_push(q, g, ref.surface, st.surface_estimate, (ref.theta1, ref.theta2),
                     ref.force, poses)
     return grip_limits(limits, ref.grip, ref.force, push)

@@ -257,6 +257,11 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          "(plant.*) leaves once the surface's push on the tip is held: start_accel and "
          'start_yaw_accel scaled down together, to no less than a quarter (change 26)',
          paper=False),
+    Spec('start_grip_along', 'bool', True, live=False,
+         description="start_grip: take the surface's push along the planned start too (where "
+         'its turns and drives take the tip), and plan it again with the limits that leaves '
+         '(change 30); false: only where the tip is and where it will be on the reference',
+         paper=False),
     Spec('start_maneuver', 'bool', True, live=False,
          description="plan the reference from the robot's first measured state onto the "
          "path's start (brake, turn, drive, turn; then the path from rest) instead of "

@@ -451,6 +451,10 @@ class StartManeuver(Path):
         self.key = ('start', tuple(float(v) for v in start_pose), float(v0), float(w0),
                     self.t_start, tuple(limits), type(path).__name__, path.key)
 
+    def poses(self, samples=16):
+        """Return the (x, y, theta) of the pieces at samples + 1 even times of each."""
+        return list(_poses(self.pieces, samples))
+
     def span(self):
         """Return the maneuver and one span of the path."""
         return self.t_join + self.joined.span()

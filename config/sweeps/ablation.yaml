@@ -68,6 +68,8 @@ cases:
     set: [start_stroke_tolerance=1.0]
   - name: K_a = I (before 29)
     set: ['k_a=[1.0, 1.0]']
+  - name: grip at two poses only (before 30)
+    set: [start_grip_along=false]
   - name: start_yaw_accel 2
     set: [start_yaw_accel=2.0]
   - name: start_accel 0.5

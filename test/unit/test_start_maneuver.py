@@ -542,8 +542,8 @@ def test_the_law_plans_its_start_within_the_grip_only_with_its_switch(kind):
     grip = (7.05, 0.3, 0.65)
     spans = {}
     for on in (True, False):
-        law = lhs09_first_step({'law': kind, 'start_grip': on, 'start_stroke_check': False,
-                                'surface_initial': STEEP},
+        law = lhs09_first_step({'law': kind, 'start_grip': on, 'start_grip_along': False,
+                                'start_stroke_check': False, 'surface_initial': STEEP},
                                Reference(path=path, force=15.0, grip=grip))
         spans[on] = law.reference.path.inner.t_join
     assert spans[False] == plan_start(path, pose, v0, 0.0, 0.0, LIMITS).t_join
@@ -557,6 +557,73 @@ def test_the_law_plans_its_start_within_the_grip_only_with_its_switch(kind):
     assert limits.accel == pytest.approx(room / 7.05) and limits.accel < 1.0
     assert spans[True] == pytest.approx(plan_start(path, pose, v0, 0.0, 0.0, limits).t_join)
     assert spans[True] > spans[False]
+
+
+#: On the start of a circle about the surface's top, turned 2.9 rad from its heading: the
+#: turn onto it sweeps the tip out over steeper surface (OUTWARD) or in over flatter
+#: (INWARD, the mirror image).
+OUTWARD = {'path': Circle(0.0, 0.0, 2.0, 0.8), 'pose': (2.0, 0.0, -2.9), 'v0': 0.0}
+INWARD = {'path': Circle(0.0, 0.0, 2.0, 0.8), 'pose': (2.0, 0.0, 2.9), 'v0': 0.0}
+
+
+def test_the_maneuvers_poses_run_from_the_robot_to_the_paths_start():
+    """StartManeuver.poses: 17 per piece, from the robot's pose to the path's start."""
+    path, pose, v0 = LHS09['path'], LHS09['pose'], LHS09['v0']
+    start = plan_start(path, pose, v0, 0.0, 0.0, LIMITS)
+    poses = start.poses()
+    assert len(poses) == 17 * len(start.pieces)
+    assert poses[0][:2] == pytest.approx(pose[:2])           # headings unwrapped
+    assert wrap_angle(poses[0][2] - pose[2]) == pytest.approx(0.0, abs=1e-9)
+    end = poses[-1]
+    assert math.dist(end[:2], path.pose(0.0)[:2]) <= NEAR
+    assert wrap_angle(end[2] - path.pose(0.0)[2]) == pytest.approx(0.0, abs=1e-9)
+
+
+def along_limits(case, grip, force):
+    """Return change 26's limits of case's start and those of the push along its plan."""
+    path, pose, v0 = case['path'], case['pose'], case['v0']
+    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
+    arm, g = (math.pi / 2, math.pi / 2), Geometry()
+    two = [pose, path.pose(0.0)]
+    first = grip_limits(LIMITS, grip, force,
+                        tip_push(q, g, Paraboloid(), (STEEP, STEEP), arm, force, two))
+    poses = two + plan_start(path, pose, v0, 0.0, 0.0, first).poses()
+    return first, grip_limits(LIMITS, grip, force,
+                              tip_push(q, g, Paraboloid(), (STEEP, STEEP), arm, force, poses))
+
+
+@pytest.mark.parametrize('kind', ['adaptive', 'computed_torque'])
+def test_the_push_along_the_planned_start_slows_it_only_with_its_switch(kind):
+    """
+    Change 30: a turn that sweeps the tip outwards is planned again, slower; off, as 26.
+
+    0.3 friction, lambda_d 15 N: the push where the tip is and on the path's
+    start is 4.0 N, along the turn 4.6 N.
+    """
+    grip, path, pose = (7.05, 0.3, 0.65), OUTWARD['path'], OUTWARD['pose']
+    first, second = along_limits(OUTWARD, grip, 15.0)
+    assert second.accel < first.accel < 1.0
+    assert second.yaw_accel / first.yaw_accel == pytest.approx(second.accel / first.accel)
+    spans = {}
+    for along in (True, False):
+        law = first_step({'law': kind, 'start_grip_along': along, 'start_stroke_check': False,
+                          'surface_initial': STEEP},
+                         Reference(path=path, force=15.0, grip=grip), OUTWARD)
+        spans[along] = law.reference.path.inner.t_join
+    assert spans[False] == pytest.approx(plan_start(path, pose, 0.0, 0.0, 0.0, first).t_join)
+    assert spans[True] == pytest.approx(plan_start(path, pose, 0.0, 0.0, 0.0, second).t_join)
+    assert spans[True] > spans[False]
+
+
+def test_a_turn_that_sweeps_the_tip_inwards_keeps_its_limits():
+    """INWARD: no pose of the turn pushes harder than the two of change 26: one plan."""
+    grip, path, pose = (7.05, 0.3, 0.65), INWARD['path'], INWARD['pose']
+    first, second = along_limits(INWARD, grip, 15.0)
+    assert second == first and first.accel < 1.0
+    law = first_step({'start_stroke_check': False, 'surface_initial': STEEP},
+                     Reference(path=path, force=15.0, grip=grip), INWARD)
+    assert law.reference.path.inner.pieces == plan_start(path, pose, 0.0, 0.0, 0.0,
+                                                         first).pieces
 
 
 def test_without_plant_values_the_law_plans_as_before():
