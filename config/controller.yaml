@@ -94,8 +94,8 @@ controller:
     slip_threshold: 0.3
     # traction: rate (1/s) at which the wheel-torque factor falls while a wheel slips
     traction_decay: 10.0
-    # traction: rate (1/s) at which the factor climbs back to 1 once both grip
-    traction_recovery: 0.5
+    # traction: rate (1/s) at which the factor climbs back to 1 once both grip (change 31: 0.5 before)
+    traction_recovery: 2.0
     # traction: the lowest wheel-torque factor
     traction_floor: 0.2
     # reference governor: distance of the base from its reference (m) below which the reference runs on its schedule

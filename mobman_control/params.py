@@ -195,8 +195,9 @@ SCHEMA = (                 # the law's entries; the nodes' follow in NODE_SCHEMA
          'counts as slipping'),
     Spec('traction_decay', 'double', 10.0, 0.0, 1e4,
          'traction: rate (1/s) at which the wheel-torque factor falls while a wheel slips'),
-    Spec('traction_recovery', 'double', 0.5, 0.0, 1e4,
-         'traction: rate (1/s) at which the factor climbs back to 1 once both grip'),
+    Spec('traction_recovery', 'double', 2.0, 0.0, 1e4,
+         'traction: rate (1/s) at which the factor climbs back to 1 once both grip '
+         '(change 31: 0.5 before)'),
     Spec('traction_floor', 'double', 0.2, 0.0, 1.0,
          'traction: the lowest wheel-torque factor'),
     # The governed reference clock (docs/theory.md, change 20; mobman_control.governor).

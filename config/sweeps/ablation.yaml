@@ -70,6 +70,8 @@ cases:
     set: ['k_a=[1.0, 1.0]']
   - name: grip at two poses only (before 30)
     set: [start_grip_along=false]
+  - name: traction_recovery 0.5 (before 31)
+    set: [traction_recovery=0.5]
   - name: start_yaw_accel 2
     set: [start_yaw_accel=2.0]
   - name: start_accel 0.5
