@@ -26,6 +26,7 @@ the robot) and the law: the first step plans, reset() forgets the plan, the
 switch off leaves the path as given.
 """
 
+from dataclasses import replace
 import math
 
 from conftest import examples
@@ -36,6 +37,8 @@ from mobman_control.controllers import make_law
 from mobman_control.governor import Governed
 from mobman_control.kinematics import Geometry
 from mobman_control.kinematics import wrap_angle
+from mobman_control.law import within_grip
+from mobman_control.law_state import LawState
 from mobman_control.law_terms import chained_errors
 from mobman_control.measurement import Measurement
 from mobman_control.params import make_config
@@ -613,6 +616,32 @@ def test_the_push_along_the_planned_start_slows_it_only_with_its_switch(kind):
     assert spans[False] == pytest.approx(plan_start(path, pose, 0.0, 0.0, 0.0, first).t_join)
     assert spans[True] == pytest.approx(plan_start(path, pose, 0.0, 0.0, 0.0, second).t_join)
     assert spans[True] > spans[False]
+
+
+def test_a_replanned_start_under_its_governed_clock_is_taken_along_too():
+    """
+    within_grip on what a re-plan (25) returns: the start inside its Governed path.
+
+    The plan is made with change 26's limits, then again with those of the
+    push along it; with start_grip_along off, once.
+    """
+    grip, path, pose = (7.05, 0.3, 0.65), OUTWARD['path'], OUTWARD['pose']
+    q = (pose[0], pose[1], pose[2], math.pi / 2, math.pi / 2, 0.1)
+    reference = Reference(path=path, force=15.0, grip=grip)
+    for along in (True, False):
+        config = make_config({'start_grip_along': along, 'surface_initial': STEEP})
+        calls = []
+
+        def plan(limits):
+            calls.append(limits)
+            start = plan_start(path, pose, 0.0, 0.0, 0.0, limits)
+            return replace(reference, path=Governed(start, 0.0))
+        out = within_grip(plan, reference, LawState.initial(config, Paraboloid()), config, q,
+                          0.0, Geometry())
+        first, second = along_limits(OUTWARD, grip, 15.0)
+        assert calls == ([first, second] if along else [first])
+        assert out.path.inner.t_join == pytest.approx(
+            plan_start(path, pose, 0.0, 0.0, 0.0, calls[-1]).t_join)
 
 
 def test_a_turn_that_sweeps_the_tip_inwards_keeps_its_limits():
