@@ -50,14 +50,18 @@ groups:
       set: [start_accel=0.5, start_yaw_accel=0.5]
     - name: 2, 2
       set: [start_accel=2.0, start_yaw_accel=2.0]
-  traction (slip_threshold):
-    - name: default (0.3)
+  traction (slip_threshold, traction_recovery):
+    - name: default (0.3, 2)
     - name: 'off'
       set: [traction_control=false]
-    - name: '0.1'
+    - name: 0.1, 2
       set: [slip_threshold=0.1]
-    - name: '1'
+    - name: 1, 2
       set: [slip_threshold=1.0]
+    - name: 0.3, 0.5 (before 31)
+      set: [traction_recovery=0.5]
+    - name: 0.3, 5
+      set: [traction_recovery=5.0]
   reference governor (governor_deadband, governor_scale):
     - name: default (0.05, 0.2)
     - name: 'off'
